@@ -1,0 +1,192 @@
+"""Run-out without time stepping: the exact first integral (SPEC §1.5) and the plane.
+
+On a log-spiral, with ``u = θ̇²`` and ``θ̈ = ½ du/dθ``, the regular equation of motion
+
+    θ̈ + (k + µ) θ̇² + ω² (sin α / cos φ) e^{−kθ} sin(θ + α + φ) = 0
+
+is linear in ``u``. Written from the release (``ψ = θ − θ0``, ``R0`` the release radius):
+
+    u(ψ) = e^{−pψ} (u0 + b F(0)) − b F(ψ),
+    F(ψ) = e^{−kψ} (m sin(θ0 + ψ + c) − cos(θ0 + ψ + c)) / (1 + m²),
+
+with ``p = 2(k + µ)``, ``m = k + 2µ``, ``c = α + φ``, ``b = 2 (g/R0) sin α / cos φ``.
+Time follows from ``t = ∫ dθ / √u``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .roots import bracketed_maximum, bracketed_root
+from .runout import Runout, Slope, at_rest, finish
+from .tracks import PlaneTrack, SpiralTrack
+
+#: Gauss–Legendre nodes on [0, 1] for the travel-time quadrature.
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(160)
+_NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS
+
+
+@dataclass(frozen=True)
+class SpiralFirstIntegral:
+    """``u(ψ) = θ̇²`` and the speed along a log-spiral, as closed forms of ``ψ = θ − θ0``."""
+
+    track: SpiralTrack
+    friction_coefficient: float
+    gravity: float
+    release_speed: float
+
+    @cached_property
+    def constants(self):
+        spiral = self.track.spiral
+        k, mu = spiral.k, self.friction_coefficient
+        release_radius = float(spiral.radius(self.track.release_theta))
+        sin_alpha, cos_phi = 1.0 / spiral.stretch, 1.0 / math.hypot(1.0, mu)
+        return {
+            "k": k,
+            "p": 2.0 * (k + mu),
+            "m": k + 2.0 * mu,
+            "phase": self.track.release_theta + spiral.alpha + math.atan(mu),
+            "b": 2.0 * self.gravity / release_radius * sin_alpha / cos_phi,
+            "u0": (self.release_speed / (release_radius * spiral.stretch)) ** 2,  # v = R θ̇ √(1+k²)
+            "radius": release_radius,
+        }
+
+    def _f(self, psi):
+        c = self.constants
+        angle = c["phase"] + psi
+        return np.exp(-c["k"] * psi) * (c["m"] * np.sin(angle) - np.cos(angle)) / (1.0 + c["m"] ** 2)
+
+    def u(self, psi):
+        """``θ̇²`` [1/s²] at ``ψ`` [rad] past the release."""
+        c = self.constants
+        psi = np.asarray(psi, dtype=float)
+        return np.exp(-c["p"] * psi) * (c["u0"] + c["b"] * self._f(0.0)) - c["b"] * self._f(psi)
+
+    def du(self, psi):
+        """``du/dθ`` from the equation itself."""
+        c = self.constants
+        psi = np.asarray(psi, dtype=float)
+        return -c["p"] * self.u(psi) - c["b"] * np.exp(-c["k"] * psi) * np.sin(c["phase"] + psi)
+
+    def speed_squared(self, psi):
+        """``v² = (1 + k²) R² u`` [m²/s²]."""
+        c = self.constants
+        radius = c["radius"] * np.exp(c["k"] * np.asarray(psi, dtype=float))
+        return (1.0 + c["k"] ** 2) * radius * radius * self.u(psi)
+
+    def speed_squared_slope(self, psi):
+        """``d(v²)/dψ`` [m²/s²]."""
+        c = self.constants
+        psi = np.asarray(psi, dtype=float)
+        radius = c["radius"] * np.exp(c["k"] * psi)
+        return (1.0 + c["k"] ** 2) * radius * radius * (2.0 * c["k"] * self.u(psi) + self.du(psi))
+
+    def normal_over_weight(self, psi):
+        """``N / W = cos β + v² / (g R_c)`` (SPEC §1.4)."""
+        spiral = self.track.spiral
+        theta = self.track.release_theta + np.asarray(psi, dtype=float)
+        return np.cos(spiral.slope(theta)) + self.speed_squared(psi) / (self.gravity * spiral.curvature_radius(theta))
+
+    def amplification(self, psi):
+        """``N / (W cos β)``."""
+        theta = self.track.release_theta + np.asarray(psi, dtype=float)
+        return self.normal_over_weight(psi) / np.cos(self.track.spiral.slope(theta))
+
+    def travel_time(self, psi_end: float) -> float:
+        """``t = ∫ dθ / √u`` [s] from the release to ``psi_end``.
+
+        ``ψ = ψ_end (3σ² − 2σ³)`` removes the inverse-square-root singularities of a
+        start from rest and of a stop; Gauss–Legendre in ``σ`` does the rest.
+        """
+        psi = psi_end * _NODES * _NODES * (3.0 - 2.0 * _NODES)
+        jacobian = 6.0 * psi_end * _NODES * (1.0 - _NODES)
+        return float(np.sum(_WEIGHTS * jacobian / np.sqrt(self.u(psi))))
+
+
+def _grid(psi_end: float) -> np.ndarray:
+    """Sample points in ``(0, psi_end]``, graded towards the release."""
+    return psi_end * np.concatenate((np.geomspace(1e-12, 1e-2, 60, endpoint=False), np.linspace(1e-2, 1.0, 600)))
+
+
+def _maximum(function, grid) -> float:
+    """Maximum of ``function`` over ``grid``, refined by golden section around the best node."""
+    values = function(grid)
+    best = int(np.nanargmax(values))
+    low, high = grid[max(best - 1, 0)], grid[min(best + 1, grid.size - 1)]
+    _, value = bracketed_maximum(lambda psi: float(function(psi)), low, high)
+    return max(value, float(values[best]))
+
+
+def _solve_spiral(slope: Slope) -> Runout:
+    track = slope.track
+    integral = SpiralFirstIntegral(track, slope.friction.mu, slope.gravity, slope.release_speed)
+    psi_foot = track.spiral.foot_theta - track.release_theta
+    grid = _grid(psi_foot)
+    u = integral.u(grid)
+    below = np.flatnonzero(u <= 0.0)
+    reached_foot = below.size == 0
+    if reached_foot:
+        psi_end = psi_foot
+    else:
+        first = int(below[0])
+        low = grid[first - 1] if first > 0 else 0.0
+        psi_end = bracketed_root(lambda psi: float(integral.u(psi)), low, float(grid[first]))
+    # sample the travelled part only; skip ψ = 0, where a vertical start is 0/0
+    span = _grid(psi_end)
+    speed_sq = integral.speed_squared_slope(span)
+    turns = np.flatnonzero((speed_sq[:-1] > 0.0) & (speed_sq[1:] <= 0.0))
+    v_max_sq = max(0.0, float(integral.speed_squared(psi_end)))
+    for index in turns:
+        peak = bracketed_root(lambda psi: float(integral.speed_squared_slope(psi)), span[index], span[index + 1])
+        v_max_sq = max(v_max_sq, float(integral.speed_squared(peak)))
+    cut = span[span >= 1e-6 * psi_end]
+    return finish(
+        slope,
+        "exact",
+        reached_foot=reached_foot,
+        v_foot=math.sqrt(max(0.0, float(integral.speed_squared(psi_foot)))),
+        v_max=math.sqrt(v_max_sq),
+        t_end=integral.travel_time(psi_end),
+        s_curve=float(track.arc_length_at(track.release_theta + psi_end)),
+        peak_amplification=_maximum(integral.amplification, cut),
+        peak_normal=_maximum(integral.normal_over_weight, cut),
+    )
+
+
+def _solve_plane(slope: Slope) -> Runout:
+    track, g, v0 = slope.track, slope.gravity, slope.release_speed
+    beta, length = track.slope_angle, track.length
+    acceleration = g * (math.sin(beta) - slope.friction.mu * math.cos(beta))
+    stop_distance = math.inf if acceleration >= 0.0 else v0 * v0 / (-2.0 * acceleration)
+    reached_foot = stop_distance > length
+    if reached_foot:
+        v_end = math.sqrt(v0 * v0 + 2.0 * acceleration * length)
+        t_end = length / v0 if acceleration == 0.0 else (v_end - v0) / acceleration
+    else:
+        v_end, t_end = 0.0, v0 / -acceleration
+    return finish(
+        slope,
+        "exact",
+        reached_foot=reached_foot,
+        v_foot=v_end,
+        v_max=max(v0, v_end),
+        t_end=t_end,
+        s_curve=length if reached_foot else stop_distance,
+        peak_amplification=1.0,
+        peak_normal=math.cos(beta),
+    )
+
+
+def simulate_exact(slope: Slope) -> Runout:
+    """Run-out from the exact first integral (spiral tracks) or the closed form (plane)."""
+    if not slope.released:
+        return at_rest(slope, "exact")
+    if isinstance(slope.track, SpiralTrack):
+        return _solve_spiral(slope)
+    if isinstance(slope.track, PlaneTrack):
+        return _solve_plane(slope)
+    raise ValueError(f"--method exact is available for spiral and plane tracks, not {type(slope.track).__name__}")

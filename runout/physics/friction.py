@@ -1,0 +1,48 @@
+"""Basal friction laws.
+
+A friction law gives the resisting (tangential) force per unit mass from the normal
+force per unit mass and the speed, says whether the block stays at rest on a slope,
+and how far it runs on the horizontal flat. Coulomb friction (3.10) is the lecture's;
+a Voellmy law would add a drag term behind the same three methods.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Coulomb:
+    """Coulomb friction ``T = µ N`` (2.6), (3.10) with ``µ = tan φ`` (3.9)."""
+
+    mu: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.mu) and self.mu >= 0.0):
+            raise ValueError(f"friction coefficient mu must be a finite number >= 0, got {self.mu!r}")
+
+    @property
+    def friction_angle(self) -> float:
+        """``φ = atan µ`` [rad] (3.9)."""
+        return math.atan(self.mu)
+
+    def deceleration(self, normal_acceleration, speed):
+        """Friction force per unit mass [m/s²] from ``N / M`` [m/s²] and the speed [m/s]."""
+        return self.mu * normal_acceleration
+
+    def holds(self, slope: float) -> bool:
+        """Whether static friction holds a block at rest on ``slope`` [rad]: ``tan β ≤ µ``."""
+        return math.tan(slope) <= self.mu
+
+    def flat_runout(self, speed: float, gravity: float) -> tuple[float, float]:
+        """Distance [m] and time [s] to stop on the flat from ``speed`` [m/s].
+
+        ``s_flat = v² / (2 µ g)`` from the energy balance (2.2) with ``N = W``; the
+        printed (5.7) carries a stray factor. Infinite for ``µ = 0``.
+        """
+        if speed == 0.0:
+            return 0.0, 0.0
+        if self.mu == 0.0:
+            return math.inf, math.inf
+        return speed * speed / (2.0 * self.mu * gravity), speed / (self.mu * gravity)

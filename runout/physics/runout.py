@@ -1,0 +1,258 @@
+"""The run-out of a sliding block: the problem, its result, and the method of curvature.
+
+Along any smooth track the block obeys (SPEC §1.4)
+
+    dv/dt = g sin β − T/M,   T/M = friction(N/M, v),   N/M = g cos β + v² κ,
+
+and beyond the foot it runs out on the horizontal flat with ``N = W``.
+
+References
+----------
+.. [1] I. Vardoulakis, "The Dynamics of Landslide Run-out", LARAM 2008, §2–§5.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import sphere
+from .curvature import FOOT, STOP, Settings, integrate
+from .friction import Coulomb
+from .roots import bracketed_root
+from .tracks import Track
+
+
+@dataclass(frozen=True)
+class Slope:
+    """A run-out problem: the track, the basal friction, gravity and the release speed."""
+
+    track: Track
+    friction: Coulomb
+    gravity: float = 9.81
+    release_speed: float = 0.0
+
+    @property
+    def release_slope(self) -> float:
+        """Slope at the release [rad]."""
+        return float(self.track.slope(0.0))
+
+    @property
+    def released(self) -> bool:
+        """Whether the block moves: it has a speed, or ``tan β0 > µ``."""
+        return self.release_speed > 0.0 or not self.friction.holds(self.release_slope)
+
+    def normal_acceleration(self, s, speed):
+        """``N / M = g cos β + v² / R_c`` [m/s²] (SPEC §1.4)."""
+        return self.gravity * np.cos(self.track.slope(s)) + speed * speed * self.track.curvature(s)
+
+    def release_amplification(self) -> float:
+        """``N / (W cos β)`` at the release, with its limit 3 at a vertical start from rest.
+
+        At β0 = 90° from rest, ``v² ≈ 2 g s`` and ``cos β ≈ s / R_c``, so the ratio tends to
+        3 whatever the friction and the spiral; with a speed it is unbounded.
+        """
+        cos_slope = math.cos(self.release_slope)
+        if cos_slope < 1e-12:
+            return 3.0 if self.release_speed == 0.0 else math.inf
+        normal = float(self.normal_acceleration(0.0, self.release_speed))
+        return normal / (self.gravity * cos_slope)
+
+    def transition(self, reach: float) -> float | None:
+        """Arc length [m] where the slope first drops to ``atan(3.5 µ)`` within ``reach``.
+
+        None if the release is already at or below it, or the block stops before it;
+        the foot if the track is steeper all the way (the flat is at 0°).
+        """
+        slope_t = float(sphere.transition_slope(self.friction.mu))
+        if self.release_slope <= slope_t:
+            return None
+        length = self.track.length
+        if float(self.track.slope(length)) >= slope_t:
+            position = length
+        else:
+            position = bracketed_root(lambda s: float(self.track.slope(s)) - slope_t, 0.0, length)
+        return position if position <= reach else None
+
+
+@dataclass(frozen=True)
+class Runout:
+    """Result of one run; lengths [m], speeds [m/s], times [s], positions in the track's frame."""
+
+    slope: Slope
+    method: str
+    released: bool
+    reached_foot: bool
+    v_foot: float | None
+    v_max: float
+    t_foot: float | None
+    t_stop: float
+    s_curve: float
+    s_flat: float | None
+    stop_on_curve: tuple[float, float] | None
+    peak_amplification: float | None
+    peak_N_over_W: float | None
+
+    @property
+    def release(self) -> tuple[float, float]:
+        x, z = self.slope.track.position(0.0)
+        return float(x), float(z)
+
+    @property
+    def foot(self) -> tuple[float, float]:
+        x, z = self.slope.track.position(self.slope.track.length)
+        return float(x), float(z)
+
+    @property
+    def unbounded(self) -> bool:
+        """Run-out without end: the block reaches a frictionless flat."""
+        return self.s_flat is not None and math.isinf(self.s_flat)
+
+    @property
+    def stop(self) -> tuple[float, float] | None:
+        """Where the block comes to rest; None if it never does."""
+        if not self.released:
+            return self.release
+        if self.stop_on_curve is not None:
+            return self.stop_on_curve
+        if self.unbounded:
+            return None
+        x, z = self.foot
+        return x + self.s_flat, z
+
+    @property
+    def H(self) -> float:
+        """Fall height from the release to the stop (to the flat if unbounded) [m]."""
+        end_z = self.foot[1] if self.unbounded else self.stop[1]
+        return self.release[1] - end_z
+
+    @property
+    def L(self) -> float:
+        """Horizontal run-out from the release to the stop [m]; inf if unbounded."""
+        return math.inf if self.unbounded else self.stop[0] - self.release[0]
+
+    @property
+    def H_over_L(self) -> float | None:
+        """Heim's ratio H/L (2.9); 0 for an unbounded run-out, None without motion."""
+        if not self.released or self.L == 0.0:
+            return None
+        return self.H / self.L
+
+    @property
+    def travel_angle(self) -> float | None:
+        """``atan(H / L)`` [rad]."""
+        ratio = self.H_over_L
+        return None if ratio is None else math.atan(ratio)
+
+    @property
+    def regime(self) -> str:
+        """Regime of a sphere at the release (§1.1)."""
+        return sphere.regime(self.slope.release_slope, self.slope.friction.mu)
+
+    @property
+    def transition_slope(self) -> float:
+        """``atan(3.5 µ)`` [rad] (1.15)."""
+        return float(sphere.transition_slope(self.slope.friction.mu))
+
+    @property
+    def transition_point(self) -> tuple[float, float] | None:
+        """Where the mass passes the transition slope, if it does."""
+        if not self.released:
+            return None
+        position = self.slope.transition(self.slope.track.length if self.reached_foot else self.s_curve)
+        if position is None:
+            return None
+        x, z = self.slope.track.position(position)
+        return float(x), float(z)
+
+
+def at_rest(slope: Slope, method: str) -> Runout:
+    """The result for a block that static friction holds at its release."""
+    return Runout(slope, method, False, False, None, 0.0, None, 0.0, 0.0, None, None, None, None)
+
+
+def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_amplification, peak_normal):
+    """Assemble a result from what a solver found on the curved part."""
+    if reached_foot:
+        s_flat, t_flat = slope.friction.flat_runout(v_foot, slope.gravity)
+        stop_on_curve = None
+        t_foot = t_end
+    else:
+        s_flat, t_flat, t_foot, v_foot = None, 0.0, None, None
+        x, z = slope.track.position(s_curve)
+        stop_on_curve = (float(x), float(z))
+    release_amplification = slope.release_amplification()
+    release_normal = float(slope.normal_acceleration(0.0, slope.release_speed)) / slope.gravity
+    return Runout(
+        slope=slope,
+        method=method,
+        released=True,
+        reached_foot=reached_foot,
+        v_foot=v_foot,
+        v_max=max(v_max, slope.release_speed),
+        t_foot=t_foot,
+        t_stop=t_end + t_flat,
+        s_curve=s_curve,
+        s_flat=s_flat,
+        stop_on_curve=stop_on_curve,
+        peak_amplification=max(peak_amplification, release_amplification),
+        peak_N_over_W=max(peak_normal, release_normal),
+    )
+
+
+def simulate_curvature(slope: Slope, settings: Settings = Settings(), record: bool = False):
+    """Run-out by the method of curvature (§8) in nondimensional time ``τ = t √(g/ℓ)``.
+
+    Returns the :class:`Runout` and the integrator's :class:`~.curvature.Outcome`.
+    """
+    if not slope.released:
+        return at_rest(slope, "curvature"), None
+    track, g = slope.track, slope.gravity
+    scale = track.length_scale
+    speed_scale = math.sqrt(g * scale)
+
+    def rhs(y, yp, lanes):
+        s = y * scale
+        slope_angle = track.slope(s)
+        normal = np.cos(slope_angle) + yp * yp * scale * track.curvature(s)  # N/W
+        resist = slope.friction.deceleration(g * normal, yp * speed_scale) / g
+        return np.sin(slope_angle) - resist, resist * yp
+
+    def speed(y, yp, lanes):
+        return yp
+
+    def normal_over_weight(y, yp, lanes):
+        s = y * scale
+        return np.cos(track.slope(s)) + yp * yp * scale * track.curvature(s)
+
+    def amplification(y, yp, lanes):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return normal_over_weight(y, yp, lanes) / np.cos(track.slope(y * scale))
+
+    outcome = integrate(
+        rhs,
+        0.0,
+        slope.release_speed / speed_scale,
+        track.length / scale,
+        monitors=(speed, amplification, normal_over_weight),
+        settings=settings,
+        record=record,
+    )
+    event = int(outcome.event[0])
+    if event not in (FOOT, STOP):
+        raise RuntimeError("the method of curvature did not reach the foot or a stop; try a looser --tol")
+    v_peak, a_peak, n_peak = (float(p[0]) for p in outcome.peaks)
+    result = finish(
+        slope,
+        "curvature",
+        reached_foot=event == FOOT,
+        v_foot=float(outcome.yp[0]) * speed_scale,
+        v_max=v_peak * speed_scale,
+        t_end=float(outcome.tau[0]) * math.sqrt(scale / g),
+        s_curve=track.length if event == FOOT else float(outcome.y[0]) * scale,
+        peak_amplification=a_peak,
+        peak_normal=n_peak,
+    )
+    return result, outcome

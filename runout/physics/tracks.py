@@ -1,0 +1,118 @@
+"""Tracks: the curved part of the slope, parameterised by arc length from the release.
+
+A track is anything with the attributes and methods of :class:`Track`. The
+integrator sees only slope and curvature against arc length, so a surveyed profile
+can join the log-spiral and the plane without touching it. Every track ends at its
+foot (slope 0), beyond which the ground is a horizontal flat in +x.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Protocol
+
+import numpy as np
+
+from .spiral import LogSpiral, expm1_ratio, log1p_ratio
+
+
+class Track(Protocol):
+    """What the equations of motion need of a track.
+
+    ``s`` is the arc length from the release [m]; the methods take scalars or arrays
+    and must stay smooth a little beyond the foot, where event location may look.
+    """
+
+    length: float  #: arc length from the release to the foot [m]
+    length_scale: float  #: characteristic radius for nondimensional time [m]
+
+    def slope(self, s): ...  # [rad], positive downhill in +x
+
+    def curvature(self, s): ...  # 1 / R_c [1/m], positive where the track is concave
+
+    def position(self, s): ...  # (x, z) [m]
+
+
+@dataclass(frozen=True)
+class SpiralTrack:
+    """A log-spiral from the polar angle ``release_theta`` down to its foot (§3)."""
+
+    spiral: LogSpiral
+    release_theta: float
+
+    def __post_init__(self):
+        release_slope = float(self.spiral.slope(self.release_theta))
+        if not 0.0 < release_slope <= 0.5 * math.pi + 1e-12:
+            raise ValueError(
+                f"release slope must be in (0°, 90°] on the spiral, got {math.degrees(release_slope):g}°"
+            )
+
+    @cached_property
+    def release_radius_of_curvature(self) -> float:
+        """``R_c`` at the release [m] (3.5)."""
+        return float(self.spiral.curvature_radius(self.release_theta))
+
+    @cached_property
+    def length(self) -> float:
+        return float(self.spiral.arc_length(self.release_theta, self.spiral.foot_theta))
+
+    @cached_property
+    def length_scale(self) -> float:
+        """Geometric mean of the radii of curvature at the release and at the foot [m]."""
+        swept = self.spiral.foot_theta - self.release_theta
+        return self.release_radius_of_curvature * math.exp(0.5 * self.spiral.k * swept)
+
+    def theta(self, s):
+        """Polar angle at arc length ``s`` [rad], the inverse of (3.4)."""
+        return self.release_theta + log1p_ratio(np.asarray(s) / self.release_radius_of_curvature, self.spiral.k)
+
+    def arc_length_at(self, theta):
+        """Arc length from the release to the polar angle ``theta`` [m] (3.4)."""
+        return self.release_radius_of_curvature * expm1_ratio(np.asarray(theta) - self.release_theta, self.spiral.k)
+
+    @cached_property
+    def _release_slope(self) -> float:
+        return float(self.spiral.slope(self.release_theta))
+
+    def slope(self, s):
+        return self._release_slope - log1p_ratio(np.asarray(s) / self.release_radius_of_curvature, self.spiral.k)
+
+    def curvature(self, s):
+        return 1.0 / (self.release_radius_of_curvature + self.spiral.k * np.asarray(s))  # (3.5)
+
+    def position(self, s):
+        return self.spiral.point(self.theta(s))
+
+
+@dataclass(frozen=True)
+class PlaneTrack:
+    """A planar incline of ``slope`` [rad] and ``height`` [m], its foot at the origin."""
+
+    slope_angle: float
+    height: float
+
+    def __post_init__(self):
+        if not 0.0 < self.slope_angle <= 0.5 * math.pi:
+            raise ValueError(f"plane slope must be in (0°, 90°], got {math.degrees(self.slope_angle):g}°")
+        if not (math.isfinite(self.height) and self.height > 0.0):
+            raise ValueError(f"plane height must be a positive length, got {self.height!r}")
+
+    @property
+    def length(self) -> float:
+        return self.height / math.sin(self.slope_angle)
+
+    @property
+    def length_scale(self) -> float:
+        return self.length
+
+    def slope(self, s):
+        return np.full_like(np.asarray(s, dtype=float), self.slope_angle)
+
+    def curvature(self, s):
+        return np.zeros_like(np.asarray(s, dtype=float))
+
+    def position(self, s):
+        remaining = self.length - np.asarray(s, dtype=float)
+        return -remaining * math.cos(self.slope_angle), remaining * math.sin(self.slope_angle)
