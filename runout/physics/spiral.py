@@ -198,12 +198,13 @@ def fit_survey(upper: SurveyPoint, lower: SurveyPoint) -> LogSpiral:
             high = middle
     k = math.tan(0.5 * (low + high))
     t1 = float(theta_1(k))
-    unit = LogSpiral(1.0, k)
+    unit = LogSpiral(1.0, k)  # a = 1: the fitted spiral is this one scaled by chord ratio
     x1, z1 = unit.point(t1)
     x2, z2 = unit.point(t1 + swept)
-    radius_1 = math.hypot(lower.x - upper.x, lower.z - upper.z) / math.hypot(float(x2 - x1), float(z2 - z1))
+    scale = math.hypot(lower.x - upper.x, lower.z - upper.z) / math.hypot(float(x2 - x1), float(z2 - z1))
+    radius_1 = scale * math.exp(k * t1)
     return LogSpiral(
-        scale=radius_1 * math.exp(-k * t1),
+        scale=scale,
         k=k,
         pole_x=upper.x - radius_1 * math.cos(t1),
         pole_z=upper.z - radius_1 * math.sin(t1),

@@ -1,0 +1,299 @@
+"""Case files: YAML documents in, validated :class:`Case` objects out (SPEC §2.1).
+
+Every input check and every unit conversion (degrees to radians) happens here, once.
+A bad document becomes a :class:`CaseError` naming the file, the document, the key,
+the value and what is allowed; the other documents are still read.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .physics.friction import Coulomb
+from .physics.runout import Slope
+from .physics.spiral import LogSpiral, SurveyPoint, fit_polar, fit_survey
+from .physics.tracks import PlaneTrack, SpiralTrack
+
+try:
+    _Loader = yaml.CSafeLoader
+except AttributeError:  # PyYAML built without libyaml
+    _Loader = yaml.SafeLoader
+
+TRACK_KINDS = ("spiral", "circle", "polar", "survey", "plane")
+TOP_KEYS = ("name", "g", "track", "release", "friction", "sphere_radius")
+STANDARD_GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Case:
+    """One validated case: the physics problem and where it came from."""
+
+    name: str
+    source: str
+    document: int
+    track_kind: str
+    slope: Slope
+    sphere_radius: float | None = None
+
+
+class CaseError(Exception):
+    """An invalid case: where it is and what is wrong with it."""
+
+    def __init__(self, source: str, document: int | None, key: str | None, message: str):
+        super().__init__(message)
+        self.source, self.document, self.key, self.message = source, document, key, message
+
+    def __str__(self) -> str:
+        where = [self.source]
+        if self.document is not None:
+            where.append(f"document {self.document}")
+        if self.key:
+            where.append(self.key)
+        return ": ".join(where + [self.message])
+
+
+class _Invalid(Exception):
+    """Raised inside the validator with the dotted key at fault."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(message)
+        self.key, self.message = key, message
+
+
+def _check_keys(mapping, allowed, where: str) -> None:
+    for key in mapping:
+        if key not in allowed:
+            hint = difflib.get_close_matches(str(key), allowed, n=1)
+            suggestion = f"; did you mean '{hint[0]}'?" if hint else ""
+            raise _Invalid(f"{where}.{key}".lstrip("."), f"unknown key{suggestion} (allowed: {', '.join(allowed)})")
+
+
+def _mapping(value, where: str, allowed) -> dict:
+    if not isinstance(value, dict):
+        raise _Invalid(where, f"must be a mapping with keys {', '.join(allowed)}, got {_show(value)}")
+    _check_keys(value, allowed, where)
+    return value
+
+
+def _show(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _number(mapping, key: str, where: str, *, low=None, high=None, low_open=False, high_open=False, allowed=""):
+    """A finite real number within the given bounds."""
+    full = f"{where}.{key}".lstrip(".")
+    value = mapping[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _Invalid(full, f"must be a number, got {_show(value)}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise _Invalid(full, f"must be a finite number, got {value}")
+    too_low = low is not None and (value <= low if low_open else value < low)
+    too_high = high is not None and (value >= high if high_open else value > high)
+    if too_low or too_high:
+        raise _Invalid(full, f"{value:g} is out of range: {allowed}")
+    return value
+
+
+def _required(mapping, key: str, where: str, **bounds) -> float:
+    if key not in mapping:
+        raise _Invalid(f"{where}.{key}".lstrip("."), f"is required ({bounds.get('allowed', 'a number')})")
+    return _number(mapping, key, where, **bounds)
+
+
+def _one_of(mapping, keys, where: str) -> str:
+    present = [key for key in keys if key in mapping]
+    if len(present) != 1:
+        got = f"got {' and '.join(present)}" if present else "got none"
+        raise _Invalid(where, f"give exactly one of {', '.join(keys)} ({got})")
+    return present[0]
+
+
+_POSITIVE = {"low": 0.0, "low_open": True, "allowed": "a positive length in metres"}
+_SLOPE = {"low": 0.0, "high": 90.0, "allowed": "degrees in [0, 90]"}
+
+
+def _spiral(track: dict) -> LogSpiral:
+    spec = _mapping(track["spiral"], "track.spiral", ("a", "k", "alpha_deg"))
+    scale = _required(spec, "a", "track.spiral", **_POSITIVE)
+    shape = _one_of(spec, ("k", "alpha_deg"), "track.spiral")
+    if shape == "k":
+        k = _number(spec, "k", "track.spiral", allowed="any finite number")
+    else:
+        alpha = _number(spec, "alpha_deg", "track.spiral", low=0.0, high=180.0, low_open=True, high_open=True,
+                        allowed="degrees strictly between 0 and 180")
+        k = math.tan(math.radians(90.0 - alpha))  # k = cot α (3.2), exactly 0 at 90°
+    return LogSpiral(scale, k)
+
+
+def _track(document: dict):
+    """The spiral (or None for a plane), the plane (or None), the kind and the default release."""
+    if "track" not in document:
+        raise _Invalid("track", f"is required: a mapping with one of {', '.join(TRACK_KINDS)}")
+    track = _mapping(document["track"], "track", TRACK_KINDS)
+    kind = _one_of(track, TRACK_KINDS, "track")
+    if kind == "spiral":
+        return _spiral(track), None, kind, None
+    if kind == "circle":
+        spec = _mapping(track["circle"], "track.circle", ("radius",))
+        return LogSpiral(_required(spec, "radius", "track.circle", **_POSITIVE), 0.0), None, kind, None
+    if kind == "plane":
+        spec = _mapping(track["plane"], "track.plane", ("slope_deg", "height"))
+        slope = _required(spec, "slope_deg", "track.plane", low=0.0, high=90.0, low_open=True,
+                          allowed="degrees in (0, 90]")
+        height = _required(spec, "height", "track.plane", **_POSITIVE)
+        return None, PlaneTrack(math.radians(slope), height), kind, None
+    spec = _mapping(track[kind], f"track.{kind}", ("p1", "p2"))
+    if kind == "polar":
+        keys, bounds = ("R", "theta_deg"), ({**_POSITIVE}, {"allowed": "degrees"})
+    else:
+        keys, bounds = ("x", "z", "slope_deg"), ({"allowed": "metres"}, {"allowed": "metres"}, _SLOPE)
+    points = []
+    for label in ("p1", "p2"):
+        where = f"track.{kind}.{label}"
+        if label not in spec:
+            raise _Invalid(where, f"is required: a mapping with keys {', '.join(keys)}")
+        point = _mapping(spec[label], where, keys)
+        points.append([_required(point, key, where, **bound) for key, bound in zip(keys, bounds)])
+    try:
+        if kind == "polar":
+            (r1, t1), (r2, t2) = points
+            spiral = fit_polar(r1, math.radians(t1), r2, math.radians(t2))
+            return spiral, None, kind, math.radians(t1)
+        upper, lower = (SurveyPoint(x, z, math.radians(s)) for x, z, s in points)
+        spiral = fit_survey(upper, lower)
+        return spiral, None, kind, float(spiral.theta_at_slope(upper.slope))
+    except ValueError as error:
+        raise _Invalid(f"track.{kind}", str(error)) from None
+
+
+def _release(document: dict, spiral: LogSpiral | None, kind: str, default_theta: float | None):
+    """Release polar angle (spiral tracks) and speed."""
+    allowed = ("v0",) if kind == "plane" else ("slope_deg", "v0") if kind == "survey" else ("slope_deg", "theta_deg", "v0")
+    release = _mapping(document.get("release", {}), "release", allowed)
+    speed = _number(release, "v0", "release", low=0.0, allowed="a speed >= 0 in m/s") if "v0" in release else 0.0
+    if spiral is None:
+        return None, speed
+    given = [key for key in ("slope_deg", "theta_deg") if key in release]
+    if len(given) > 1:
+        raise _Invalid("release", "give slope_deg or theta_deg, not both")
+    if not given:
+        if default_theta is None:
+            raise _Invalid("release", f"is required for a {kind} track: give slope_deg (0 to 90) or theta_deg")
+        theta = default_theta
+    elif given[0] == "slope_deg":
+        slope = _number(release, "slope_deg", "release", low=0.0, high=90.0, low_open=True,
+                        allowed="degrees in (0, 90]; above 90 the track overhangs")
+        theta = float(spiral.theta_at_slope(math.radians(slope)))
+    else:
+        theta = math.radians(_number(release, "theta_deg", "release", allowed="degrees"))
+    slope = float(spiral.slope(theta))
+    if not 0.0 < slope <= 0.5 * math.pi + 1e-12:
+        where = "release" if given else f"track.{kind}.p1"
+        raise _Invalid(
+            where,
+            f"the track's slope there is {math.degrees(slope):.6g}°; a release needs a slope in (0°, 90°]:"
+            f" theta_deg between {math.degrees(spiral.theta_at_slope(0.5 * math.pi)):.6g}"
+            f" and {math.degrees(spiral.foot_theta):.6g} on this spiral",
+        )
+    return theta, speed
+
+
+def _friction(document: dict) -> Coulomb:
+    if "friction" not in document:
+        raise _Invalid("friction", "is required: give mu (>= 0) or phi_deg (0 to 90)")
+    spec = _mapping(document["friction"], "friction", ("mu", "phi_deg"))
+    if _one_of(spec, ("mu", "phi_deg"), "friction") == "mu":
+        return Coulomb(_number(spec, "mu", "friction", low=0.0, allowed="a friction coefficient >= 0"))
+    phi = _number(spec, "phi_deg", "friction", low=0.0, high=90.0, high_open=True, allowed="degrees in [0, 90)")
+    return Coulomb(math.tan(math.radians(phi)))
+
+
+def build_case(document, source: str, index: int, default_name: str) -> Case:
+    """Validate one YAML document; raises :class:`CaseError`."""
+    try:
+        if document is None:
+            raise _Invalid("", "the document is empty; a case needs track, release and friction")
+        if not isinstance(document, dict):
+            raise _Invalid("", f"a case must be a mapping of keys ({', '.join(TOP_KEYS)}), got {_show(document)}")
+        _check_keys(document, TOP_KEYS, "")
+        name = document.get("name", default_name)
+        if not isinstance(name, (str, int, float)) or isinstance(name, bool):
+            raise _Invalid("name", f"must be text, got {_show(name)}")
+        gravity = STANDARD_GRAVITY
+        if "g" in document:
+            gravity = _number(document, "g", "", low=0.0, low_open=True, allowed="a positive acceleration in m/s²")
+        spiral, plane, kind, default_theta = _track(document)
+        theta, speed = _release(document, spiral, kind, default_theta)
+        friction = _friction(document)
+        sphere_radius = None
+        if "sphere_radius" in document:
+            sphere_radius = _number(document, "sphere_radius", "", **_POSITIVE)
+        track = plane if spiral is None else SpiralTrack(spiral, theta)
+        return Case(str(name), source, index, kind, Slope(track, friction, gravity, speed), sphere_radius)
+    except _Invalid as error:
+        raise CaseError(source, index, error.key, error.message) from None
+    except ValueError as error:  # a physics constructor refused what the checks let through
+        raise CaseError(source, index, None, str(error)) from None
+
+
+def read_cases(path: str) -> Iterator[Case | CaseError]:
+    """Cases of one file (``-`` for standard input), in order; errors take their place."""
+    source = "<stdin>" if path == "-" else path
+    try:
+        raw = sys.stdin.buffer.read() if path == "-" else Path(path).read_bytes()
+    except OSError as error:
+        yield CaseError(source, None, None, f"cannot read: {error.strerror or error}")
+        return
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        yield CaseError(source, None, None, "not a text file (expected UTF-8 YAML)")
+        return
+    stem = "stdin" if path == "-" else Path(path).stem
+    try:
+        documents = _documents(text)
+    except _Broken as broken:
+        documents = broken.documents
+        failure = broken.message
+    else:
+        failure = None
+    if not documents and failure is None:
+        yield CaseError(source, None, None, "empty file: no case in it")
+        return
+    for index, document in enumerate(documents, start=1):
+        default = stem if len(documents) == 1 and failure is None else f"{stem}#{index}"
+        try:
+            yield build_case(document, source, index, default)
+        except CaseError as error:
+            yield error
+    if failure is not None:
+        yield CaseError(source, len(documents) + 1, None, f"malformed YAML: {failure}")
+
+
+class _Broken(Exception):
+    def __init__(self, documents, message):
+        super().__init__(message)
+        self.documents, self.message = documents, message
+
+
+def _documents(text: str):
+    """The file's documents; on a YAML error, those before it and the reason."""
+    documents = []
+    try:
+        for document in yaml.load_all(text, Loader=_Loader):
+            documents.append(document)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise _Broken(documents, f"{problem}{where}") from None
+    return documents

@@ -1,0 +1,21 @@
+"""Command-line interface: ``runout simulate``."""
+
+from __future__ import annotations
+
+import click
+
+from .. import __version__
+from .simulate import simulate
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="runout")
+def main():
+    """Run-out of rock falls and landslides: Vardoulakis' sliding block (LARAM 2008).
+
+    A lumped mass slides with Coulomb friction down a log-spiral (or planar) track
+    onto a horizontal flat; the normal force is amplified by the track's curvature.
+    """
+
+
+main.add_command(simulate)

@@ -1,0 +1,73 @@
+"""Output formats shared by the commands: table for people, json/jsonl/csv for scripts."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+
+import click
+
+FORMATS = ("table", "json", "jsonl", "csv")
+
+
+def output_options(command):
+    """``--format``: table on a terminal, jsonl when the output goes to a pipe or a file."""
+    return click.option(
+        "--format",
+        "output_format",
+        type=click.Choice(FORMATS),
+        default=None,
+        help="Output format [default: table on a terminal, jsonl otherwise].",
+    )(command)
+
+
+def resolve_format(output_format: str | None) -> str:
+    if output_format is not None:
+        return output_format
+    return "table" if sys.stdout.isatty() else "jsonl"
+
+
+def flatten(record: dict) -> dict:
+    """Nested points become ``key_x``, ``key_z`` columns for CSV."""
+    flat = {}
+    for key, value in record.items():
+        if isinstance(value, dict):
+            for sub, inner in value.items():
+                flat[f"{key}_{sub}"] = inner
+        elif key in ("transition", "release", "foot", "stop") and value is None:
+            flat[f"{key}_x"] = flat[f"{key}_z"] = None
+        else:
+            flat[key] = value
+    return flat
+
+
+class Writer:
+    """Writes records as they come (jsonl, csv) or all at the end (json, table)."""
+
+    def __init__(self, output_format: str, table):
+        self.format, self.table, self.records = output_format, table, []
+        self._csv = None
+
+    def write(self, record: dict) -> None:
+        if self.format == "jsonl":
+            click.echo(json.dumps(record, ensure_ascii=False))
+        elif self.format == "csv":
+            row = flatten(record)
+            if self._csv is None:
+                self._buffer = io.StringIO()
+                self._csv = csv.DictWriter(self._buffer, fieldnames=list(row), lineterminator="\n")
+                self._csv.writeheader()
+            self._csv.writerow({key: "" if value is None else value for key, value in row.items()})
+            click.echo(self._buffer.getvalue(), nl=False)
+            self._buffer.seek(0)
+            self._buffer.truncate()
+        else:
+            self.records.append(record)
+
+    def close(self) -> None:
+        if self.format == "json":
+            click.echo(json.dumps(self.records, ensure_ascii=False, indent=2))
+        elif self.format == "table" and self.records:
+            self.table(self.records)
