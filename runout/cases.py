@@ -128,8 +128,16 @@ def _spiral(track: dict) -> LogSpiral:
     if shape == "k":
         k = _number(spec, "k", "track.spiral", allowed="any finite number")
     else:
-        alpha = _number(spec, "alpha_deg", "track.spiral", low=0.0, high=180.0, low_open=True, high_open=True,
-                        allowed="degrees strictly between 0 and 180")
+        alpha = _number(
+            spec,
+            "alpha_deg",
+            "track.spiral",
+            low=0.0,
+            high=180.0,
+            low_open=True,
+            high_open=True,
+            allowed="degrees strictly between 0 and 180",
+        )
         k = math.tan(math.radians(90.0 - alpha))  # k = cot α (3.2), exactly 0 at 90°
     return LogSpiral(scale, k)
 
@@ -147,8 +155,9 @@ def _track(document: dict):
         return LogSpiral(_required(spec, "radius", "track.circle", **_POSITIVE), 0.0), None, kind, None
     if kind == "plane":
         spec = _mapping(track["plane"], "track.plane", ("slope_deg", "height"))
-        slope = _required(spec, "slope_deg", "track.plane", low=0.0, high=90.0, low_open=True,
-                          allowed="degrees in (0, 90]")
+        slope = _required(
+            spec, "slope_deg", "track.plane", low=0.0, high=90.0, low_open=True, allowed="degrees in (0, 90]"
+        )
         height = _required(spec, "height", "track.plane", **_POSITIVE)
         return None, PlaneTrack(math.radians(slope), height), kind, None
     spec = _mapping(track[kind], f"track.{kind}", ("p1", "p2"))
@@ -177,7 +186,9 @@ def _track(document: dict):
 
 def _release(document: dict, spiral: LogSpiral | None, kind: str, default_theta: float | None):
     """Release polar angle (spiral tracks) and speed."""
-    allowed = ("v0",) if kind == "plane" else ("slope_deg", "v0") if kind == "survey" else ("slope_deg", "theta_deg", "v0")
+    allowed = (
+        ("v0",) if kind == "plane" else ("slope_deg", "v0") if kind == "survey" else ("slope_deg", "theta_deg", "v0")
+    )
     release = _mapping(document.get("release", {}), "release", allowed)
     speed = _number(release, "v0", "release", low=0.0, allowed="a speed >= 0 in m/s") if "v0" in release else 0.0
     if spiral is None:
@@ -190,8 +201,15 @@ def _release(document: dict, spiral: LogSpiral | None, kind: str, default_theta:
             raise _Invalid("release", f"is required for a {kind} track: give slope_deg (0 to 90) or theta_deg")
         theta = default_theta
     elif given[0] == "slope_deg":
-        slope = _number(release, "slope_deg", "release", low=0.0, high=90.0, low_open=True,
-                        allowed="degrees in (0, 90]; above 90 the track overhangs")
+        slope = _number(
+            release,
+            "slope_deg",
+            "release",
+            low=0.0,
+            high=90.0,
+            low_open=True,
+            allowed="degrees in (0, 90]; above 90 the track overhangs",
+        )
         theta = float(spiral.theta_at_slope(math.radians(slope)))
     else:
         theta = math.radians(_number(release, "theta_deg", "release", allowed="degrees"))

@@ -9,6 +9,8 @@ is linear in ``u``. Written from the release (``ψ = θ − θ0``, ``R0`` the re
     u(ψ) = e^{−pψ} (u0 + b F(0)) − b F(ψ),
     F(ψ) = e^{−kψ} (m sin(θ0 + ψ + c) − cos(θ0 + ψ + c)) / (1 + m²),
 
+the SPEC's ``u = e^{−p(θ−θ0)} u0 − b e^{−pθ} [G(θ) − G(θ0)]`` with the exponents taken
+relative to the release,
 with ``p = 2(k + µ)``, ``m = k + 2µ``, ``c = α + φ``, ``b = 2 (g/R0) sin α / cos φ``.
 Time follows from ``t = ∫ dθ / √u``.
 """
@@ -55,16 +57,24 @@ class SpiralFirstIntegral:
             "radius": release_radius,
         }
 
-    def _f(self, psi):
-        c = self.constants
-        angle = c["phase"] + psi
-        return np.exp(-c["k"] * psi) * (c["m"] * np.sin(angle) - np.cos(angle)) / (1.0 + c["m"] ** 2)
-
     def u(self, psi):
-        """``θ̇²`` [1/s²] at ``ψ`` [rad] past the release."""
+        """``θ̇²`` [1/s²] at ``ψ`` [rad] past the release.
+
+        Evaluated as ``e^{−pψ} u0 − b D(ψ)``, ``D = e^{−pψ} ∫_0^ψ e^{mt} sin(θ0+t+c) dt``,
+        in a form without cancellation near the release (``expm1`` and half-angle sines)
+        and without overflow for large ``m``:
+        ``D = −e^{−kψ} expm1(−mψ) g(ψ) + e^{−pψ} 2 sin(ψ/2) (m cos(A+ψ/2) + sin(A+ψ/2)) / (1+m²)``,
+        ``g(ψ) = (m sin(A+ψ) − cos(A+ψ)) / (1+m²)``, ``A = θ0 + c``.
+        """
         c = self.constants
         psi = np.asarray(psi, dtype=float)
-        return np.exp(-c["p"] * psi) * (c["u0"] + c["b"] * self._f(0.0)) - c["b"] * self._f(psi)
+        m, angle = c["m"], c["phase"]
+        decay = np.exp(-c["p"] * psi)
+        g = (m * np.sin(angle + psi) - np.cos(angle + psi)) / (1.0 + m * m)
+        half = angle + 0.5 * psi
+        drift = 2.0 * np.sin(0.5 * psi) * (m * np.cos(half) + np.sin(half)) / (1.0 + m * m)
+        integral = -np.exp(-c["k"] * psi) * np.expm1(-m * psi) * g + decay * drift
+        return decay * c["u0"] - c["b"] * integral
 
     def du(self, psi):
         """``du/dθ`` from the equation itself."""

@@ -45,9 +45,7 @@ class SpiralTrack:
     def __post_init__(self):
         release_slope = float(self.spiral.slope(self.release_theta))
         if not 0.0 < release_slope <= 0.5 * math.pi + 1e-12:
-            raise ValueError(
-                f"release slope must be in (0°, 90°] on the spiral, got {math.degrees(release_slope):g}°"
-            )
+            raise ValueError(f"release slope must be in (0°, 90°] on the spiral, got {math.degrees(release_slope):g}°")
 
     @cached_property
     def release_radius_of_curvature(self) -> float:

@@ -1,0 +1,97 @@
+"""Benchmarks (`make bench`): cost of a single case, with named alternatives in the same run.
+
+Prints medians over repeated runs and ratios; the machines are shared and noisy, so no
+threshold is asserted here.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+
+import numpy as np  # noqa: E402
+from conftest import spiral_slope  # noqa: E402
+
+from runout.physics.exact import simulate_exact  # noqa: E402
+from runout.physics.runout import simulate_curvature  # noqa: E402
+
+CASES = {
+    "Example 2 (k=0.3, 45°, µ=0.3)": (200.0, 0.3, 45.0, 0.3),
+    "Example 1 (circle, 90°, µ=0)": (100.0, 0.0, 90.0, 0.0),
+    "stop on curve (k=0.3, 60°, µ=0.6)": (100.0, 0.3, 60.0, 0.6),
+    "steep k=-1 (80°, µ=0.5)": (200.0, -1.0, 80.0, 0.5),
+    "flat k=2 (10°, µ=0.05)": (200.0, 2.0, 10.0, 0.05),
+}
+
+
+def median_seconds(function, repeats=15):
+    function()  # warm up
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def scipy_along_track(slope):
+    """The same problem by scipy's DOP853 (rtol 1e-8) with foot and stop events."""
+    from scipy.integrate import solve_ivp
+
+    track, g, mu = slope.track, slope.gravity, slope.friction.mu
+
+    def rhs(t, state):
+        s, v = state
+        beta = float(track.slope(s))
+        return [v, g * math.sin(beta) - mu * (g * math.cos(beta) + v * v * float(track.curvature(s)))]
+
+    def foot(t, state):
+        return state[0] - track.length
+
+    def stop(t, state):
+        return state[1]
+
+    foot.terminal = stop.terminal = True
+    stop.direction = -1
+    return solve_ivp(rhs, (0.0, 1e9), [0.0, slope.release_speed], method="DOP853", rtol=1e-8, atol=1e-10,
+                     events=(foot, stop))  # fmt: skip
+
+
+def main():
+    print("Single case, default settings (median of 15 runs)")
+    print(f"{'case':36s} {'curvature ms':>13s} {'exact ms':>9s} {'scipy ms':>9s} {'curv/scipy':>10s}  steps")
+    ratios = []
+    for label, parameters in CASES.items():
+        slope = spiral_slope(*parameters)
+        curvature = median_seconds(lambda s=slope: simulate_curvature(s))
+        exact = median_seconds(lambda s=slope: simulate_exact(s))
+        scipy = median_seconds(lambda s=slope: scipy_along_track(s))
+        steps = int(simulate_curvature(slope)[1].steps[0])
+        ratios.append(curvature / scipy)
+        times = f"{curvature * 1e3:13.1f} {exact * 1e3:9.2f} {scipy * 1e3:9.1f}"
+        print(f"{label:36s} {times} {curvature / scipy:10.2f}  {steps}")
+    print(f"median curvature/scipy ratio: {statistics.median(ratios):.2f}")
+
+    print("\nAccuracy at default settings against the exact first integral")
+    worst = 0.0
+    for k in (-1.0, 0.0, 0.5, 1.0, 2.0):
+        for release in (10.0, 30.0, 60.0, 90.0):
+            for mu in (0.0, 0.1, 0.3, 0.6, 1.0):
+                slope = spiral_slope(200.0, k, release, mu)
+                if not slope.released:
+                    continue
+                result, exact = simulate_curvature(slope)[0], simulate_exact(slope)
+                for name in ("v_foot", "t_foot", "t_stop", "L", "H_over_L", "peak_amplification", "v_max"):
+                    value, reference = getattr(result, name), getattr(exact, name)
+                    if reference and np.isfinite(reference):
+                        worst = max(worst, abs(value - reference) / abs(reference))
+    print(f"worst relative difference over k ∈ [-1, 2], β0 ∈ [10°, 90°], µ ∈ [0, 1]: {worst:.1e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,183 @@
+"""The method of curvature (§8) against the exact first integral, and its own properties."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import plane_slope, spiral_slope
+from numpy.testing import assert_allclose
+
+from runout.physics import curvature
+from runout.physics.curvature import Settings, curvature_step
+from runout.physics.exact import simulate_exact
+from runout.physics.runout import simulate_curvature
+
+QUANTITIES = ("v_foot", "t_foot", "t_stop", "s_curve", "v_max", "peak_amplification", "peak_N_over_W", "L", "H_over_L")
+
+
+def assert_matches_exact(slope, rtol):
+    result, _ = simulate_curvature(slope)
+    exact = simulate_exact(slope)
+    assert result.reached_foot == exact.reached_foot
+    for name in QUANTITIES:
+        value, expected = getattr(result, name), getattr(exact, name)
+        if expected is None or not math.isfinite(expected):
+            assert value == expected, name
+        else:
+            assert_allclose(value, expected, rtol=rtol, atol=1e-12, err_msg=name)
+
+
+@pytest.mark.parametrize("k", [-1.0, 0.0, 0.5, 2.0])
+@pytest.mark.parametrize("release_deg", [10.0, 45.0, 90.0])
+@pytest.mark.parametrize("mu", [0.0, 0.05, 0.3, 1.0])
+def test_default_settings_agree_with_first_integral_to_1e_6(k, release_deg, mu):
+    slope = spiral_slope(200.0, k, release_deg, mu)
+    if not slope.released:
+        pytest.skip("held by friction")
+    assert_matches_exact(slope, rtol=1e-6)
+
+
+@pytest.mark.parametrize("v0", [5.0, 40.0])
+def test_release_speed_agrees_with_first_integral(v0):
+    assert_matches_exact(spiral_slope(150.0, 0.4, 30.0, 0.8, v0=v0), rtol=1e-6)
+
+
+def test_plane_agrees_with_closed_form():
+    assert_matches_exact(plane_slope(35.0, 100.0, 0.4), rtol=1e-6)
+
+
+def test_tighter_tolerance_is_more_accurate():
+    slope = spiral_slope(200.0, 0.3, 45.0, 0.3)
+    exact = simulate_exact(slope).v_foot
+    errors = [abs(simulate_curvature(slope, Settings(tolerance=t))[0].v_foot - exact) for t in (1e-7, 1e-11)]
+    assert errors[1] < errors[0] / 100
+
+
+def fixed_step_v_foot(slope, step):
+    """The bare method of curvature (8.4) at fixed Δτ, foot found by cubic Hermite."""
+    track, g = slope.track, slope.gravity
+    scale = track.length_scale
+
+    def rhs(y, yp, lanes):
+        beta = track.slope(y * scale)
+        return np.sin(beta) - slope.friction.mu * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale)), 0 * y
+
+    y, yp, q, d = (np.zeros(1) for _ in range(4))
+    ypp, d = rhs(y, yp, None)
+    end = track.length / scale
+    while True:
+        y1, yp1, ypp1, q, d, ok = curvature_step(rhs, None, y, yp, ypp, q, d, step)
+        assert ok.all()
+        if y1[0] >= end:
+            break
+        y, yp, ypp = y1, yp1, ypp1
+    # invert the cubic Hermite for y on the last step, then interpolate y'
+    fraction = np.linspace(0.0, 1.0, 100001)
+    h00, h10, h01, h11 = (
+        2 * fraction**3 - 3 * fraction**2 + 1,
+        fraction**3 - 2 * fraction**2 + fraction,
+        -2 * fraction**3 + 3 * fraction**2,
+        fraction**3 - fraction**2,
+    )
+    path = h00 * y[0] + h10 * step * yp[0] + h01 * y1[0] + h11 * step * yp1[0]
+    i = np.searchsorted(path, end)
+    return float(yp[0] + (yp1[0] - yp[0]) * fraction[i]) * math.sqrt(g * scale)
+
+
+def test_bare_method_is_first_order():
+    """SPEC §1.6: global error of v_foot first order in Δτ, ≈ 7e-4 at Δτ = 1e-3."""
+    slope = spiral_slope(100.0, 0.0, 60.0, 0.2)
+    exact = simulate_exact(slope).v_foot
+    errors = [abs(fixed_step_v_foot(slope, step) - exact) / exact for step in (4e-3, 2e-3, 1e-3)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert_allclose(orders, 1.0, atol=0.1)
+    assert_allclose(errors[-1], 7e-4, rtol=0.15)
+
+
+def test_extrapolated_step_has_the_order_of_its_table():
+    """The local error of one macro step falls like H^(ORDER+1)."""
+    slope = spiral_slope(100.0, 0.3, 60.0, 0.2)
+    track, scale = slope.track, slope.track.length_scale
+
+    def rhs(y, yp, lanes):
+        beta = track.slope(y * scale)
+        return np.sin(beta) - 0.2 * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale)), 0 * y
+
+    start = [np.array([0.1]), np.array([0.3])]
+    ypp, d = rhs(*start, None)
+    state = (*start, ypp, np.zeros(1), d)
+    reference, _, _ = curvature.extrapolated_step(rhs, None, *state, np.array([0.005]))  # tiny step as truth
+    # march the tiny step to compare the two big steps against a converged answer
+    errors = []
+    for big in (0.4, 0.2):
+        best, _, _ = curvature.extrapolated_step(rhs, None, *state, np.array([big]))
+        n = int(round(big / 0.005))
+        y, yp, ypp_, q, d_ = state
+        for _ in range(n):
+            (y, yp, q), _, _ = curvature.extrapolated_step(rhs, None, y, yp, ypp_, q, d_, np.array([0.005]))
+            ypp_, d_ = rhs(y, yp, None)
+        errors.append(abs(best[1, 0] - yp[0]))
+    assert math.log2(errors[0] / errors[1]) > curvature.ORDER - 0.5
+
+
+def test_energy_balance_closes_at_every_accepted_step(example2):
+    """(2.2): ½ v² + work of friction = g (z0 − z), at every node of the integration."""
+    result, outcome = simulate_curvature(example2, record=True)
+    track, scale, g = example2.track, example2.track.length_scale, example2.gravity
+    path = outcome.trajectories[0]
+    s = np.array(path.y) * scale
+    kinetic = 0.5 * np.array(path.yp) ** 2 * g * scale
+    dissipated = np.array(path.q) * g * scale
+    _, z = track.position(s)
+    fall = g * (float(track.position(0.0)[1]) - z)
+    assert len(path.y) > 10
+    assert_allclose(kinetic + dissipated, fall, rtol=1e-8, atol=1e-8 * fall[-1])
+
+
+def test_friction_work_is_the_whole_fall_for_a_stop_on_the_curve():
+    slope = spiral_slope(100.0, 0.3, 60.0, 0.6)
+    result, outcome = simulate_curvature(slope)
+    assert not result.reached_foot
+    g, scale = slope.gravity, slope.track.length_scale
+    assert_allclose(outcome.q[0] * g * scale, g * result.H, rtol=1e-8)  # (2.5): ∫T ds = W H
+
+
+def test_guard_rejects_a_step_whose_denominator_vanishes():
+    # y'' (y1 − y0) − (1 + y'²) → 0: a huge step on a stiff acceleration
+    def rhs(y, yp, lanes):
+        return np.full_like(y, 50.0), np.zeros_like(y)
+
+    one = np.ones(1)
+    *_, ok = curvature_step(rhs, None, 0 * one, one, 50 * one, 0 * one, 0 * one, 0.5 * one)
+    assert not ok.any()
+    *_, ok = curvature_step(rhs, None, 0 * one, one, 50 * one, 0 * one, 0 * one, 1e-3 * one)
+    assert ok.all()
+
+
+def test_events_are_located_inside_a_step():
+    """Foot exactly on the foot; stop exactly at zero speed, where static friction holds."""
+    _, outcome = simulate_curvature(spiral_slope(200.0, 0.3, 45.0, 0.3))
+    assert outcome.event[0] == curvature.FOOT
+    stop_slope = spiral_slope(100.0, 0.3, 60.0, 0.6)
+    result, outcome = simulate_curvature(stop_slope)
+    assert outcome.event[0] == curvature.STOP
+    assert outcome.yp[0] == 0.0
+    slope_at_stop = float(stop_slope.track.slope(result.s_curve))
+    assert math.tan(slope_at_stop) <= stop_slope.friction.mu
+
+
+def test_lanes_advance_independently():
+    """Two lanes in one call give what each gives alone."""
+    slopes = [spiral_slope(200.0, 0.3, 45.0, 0.3), spiral_slope(200.0, 0.3, 45.0, 0.6)]
+    alone = [simulate_curvature(s)[0].t_stop for s in slopes]
+    track, scale = slopes[0].track, slopes[0].track.length_scale
+    mu = np.array([0.3, 0.6])
+
+    def rhs(y, yp, lanes):
+        beta = track.slope(y * scale)
+        resist = mu[lanes] * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale))
+        return np.sin(beta) - resist, resist * yp
+
+    outcome = curvature.integrate(rhs, np.zeros(2), np.zeros(2), track.length / scale)
+    assert list(outcome.event) == [curvature.FOOT, curvature.STOP]
+    assert_allclose(outcome.tau[1] * math.sqrt(scale / slopes[1].gravity), alone[1], rtol=1e-12)
