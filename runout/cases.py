@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -21,10 +22,21 @@ from .physics.runout import Slope
 from .physics.spiral import LogSpiral, SurveyPoint, fit_polar, fit_survey
 from .physics.tracks import PlaneTrack, SpiralTrack
 
-try:
-    _Loader = yaml.CSafeLoader
-except AttributeError:  # PyYAML built without libyaml
-    _Loader = yaml.SafeLoader
+
+
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # libyaml's C parser where available
+    """Safe loader that also reads YAML 1.2 floats such as ``1e6`` and ``1.0e-3``.
+
+    YAML 1.1 (PyYAML's default) wants a sign and a dot in the exponent form, so
+    ``radius: 1e6`` would otherwise arrive as the string "1e6".
+    """
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 TRACK_KINDS = ("spiral", "circle", "polar", "survey", "plane")
 TOP_KEYS = ("name", "g", "track", "release", "friction", "sphere_radius")

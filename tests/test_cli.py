@@ -190,3 +190,14 @@ def test_simulate_does_not_import_scipy_or_matplotlib(tmp_path):
     )
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert output.strip() == "[]"
+
+
+def test_exponent_floats_are_numbers(tmp_path):
+    """YAML 1.1 reads 1e6 as text; case files accept it as the number a user means."""
+    path = tmp_path / "big.yaml"
+    path.write_text("track: {circle: {radius: 1e6}}\nrelease: {slope_deg: 60}\nfriction: {mu: 2.5E-1}\n")
+    result = CliRunner().invoke(main, ["simulate", str(path), "--format", "jsonl", "--method", "exact"])
+    assert result.exit_code == 0
+    record = json.loads(result.stdout)
+    assert record["mu"] == 0.25
+    assert_allclose(record["foot"]["z"], -1e6, rtol=1e-12)

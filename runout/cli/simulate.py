@@ -69,7 +69,10 @@ def print_table(records) -> None:
         row = []
         for _, key, digits in columns:
             value = record[key]
-            if record["unbounded"] and key in ("s_flat", "L"):
+            unbounded = (record["unbounded"] and key in ("s_flat", "L")) or (
+                key == "peak_amplification" and record["released"] and value is None
+            )  # JSON has null for these; a person reads ∞
+            if unbounded:
                 row.append("∞")
             else:
                 row.append(_cell(value, digits or 4))

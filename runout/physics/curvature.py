@@ -139,14 +139,12 @@ def _locate(rhs, lanes, start, step, g, g_start, g_end):
     """
     low, high = np.zeros_like(step), step.copy()
     trial = step * g_start / (g_start - g_end)  # regula falsi for the first guess
-    root, at_root = step.copy(), None
+    root, at_root = step.copy(), np.empty((3, step.size))
     todo = np.arange(step.size)
     for _ in range(30):
         sub = [part[todo] for part in start]
         best, _, _ = extrapolated_step(rhs, lanes[todo], *sub, trial)
         value, rate = g(best, lanes[todo])
-        if at_root is None:
-            at_root = np.empty((3, step.size))
         root[todo], at_root[:, todo] = trial, best
         same = np.sign(value) == np.sign(g_start[todo])
         low[todo] = np.where(same, trial, low[todo])
@@ -293,13 +291,12 @@ def integrate(rhs, y0, yp0, y_end, monitors=(), settings=Settings(), record=Fals
                 at_event[1] = 0.0
             end[:, mask] = at_event
             end_tau[mask] = tau[mask] + root
-        inside = accept.copy()
-        if monitors and inside.any():
-            start = [part[inside] for part in (y, yp, ypp, q, d)]
-            span = (end_tau - tau)[inside]
-            found = _peaks_inside(rhs, monitors, lanes[inside], start, span, end[:, inside])
+        if monitors and accept.any():
+            start = [part[accept] for part in (y, yp, ypp, q, d)]
+            span = (end_tau - tau)[accept]
+            found = _peaks_inside(rhs, monitors, lanes[accept], start, span, end[:, accept])
             for index, peak in enumerate(found):
-                peaks[index][lanes[inside]] = np.fmax(peaks[index][lanes[inside]], peak)
+                peaks[index][lanes[accept]] = np.fmax(peaks[index][lanes[accept]], peak)
         note(lanes[accept], end_tau[accept], end[:, accept])
         done = kind > 0
         event[lanes[done]] = kind[done]
