@@ -23,7 +23,6 @@ from .physics.spiral import LogSpiral, SurveyPoint, fit_polar, fit_survey
 from .physics.tracks import PlaneTrack, SpiralTrack
 
 
-
 class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # libyaml's C parser where available
     """Safe loader that also reads YAML 1.2 floats such as ``1e6`` and ``1.0e-3``.
 
