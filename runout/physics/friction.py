@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Coulomb:
@@ -46,3 +48,18 @@ class Coulomb:
         if self.mu == 0.0:
             return math.inf, math.inf
         return speed * speed / (2.0 * self.mu * gravity), speed / (self.mu * gravity)
+
+
+@dataclass(frozen=True)
+class CoulombLanes:
+    """Coulomb friction for many lanes at once: ``µ`` per lane."""
+
+    mu: np.ndarray
+
+    @classmethod
+    def of(cls, laws) -> CoulombLanes:
+        return cls(np.array([law.mu for law in laws], dtype=float))
+
+    def deceleration(self, normal_acceleration, speed, lanes):
+        """Friction force per unit mass [m/s²] of the lanes ``lanes``."""
+        return self.mu[lanes] * normal_acceleration

@@ -20,9 +20,12 @@ import numpy as np
 
 from . import sphere
 from .curvature import FOOT, STOP, Settings, integrate
-from .friction import Coulomb
-from .roots import bracketed_root
-from .tracks import Track
+from .friction import Coulomb, CoulombLanes
+from .tracks import SpiralLanes, Track
+
+
+class IntegrationFailure(RuntimeError):
+    """The method of curvature could not finish a lane (step size underflow or step limit)."""
 
 
 @dataclass(frozen=True)
@@ -69,11 +72,7 @@ class Slope:
         slope_t = float(sphere.transition_slope(self.friction.mu))
         if self.release_slope <= slope_t:
             return None
-        length = self.track.length
-        if float(self.track.slope(length)) >= slope_t:
-            position = length
-        else:
-            position = bracketed_root(lambda s: float(self.track.slope(s)) - slope_t, 0.0, length)
+        position = self.track.arc_length_at_slope(slope_t)
         return position if position <= reach else None
 
 
@@ -203,56 +202,85 @@ def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_a
 
 
 def simulate_curvature(slope: Slope, settings: Settings = Settings(), record: bool = False):
-    """Run-out by the method of curvature (§8) in nondimensional time ``τ = t √(g/ℓ)``.
+    """Run-out of one problem by the method of curvature; see :func:`simulate_curvature_lanes`.
 
-    Returns the :class:`Runout` and the integrator's :class:`~.curvature.Outcome`.
+    Returns the :class:`Runout` and the integrator's :class:`~.curvature.Outcome`
+    (None when the block does not release).
     """
-    if not slope.released:
-        return at_rest(slope, "curvature"), None
-    track, g = slope.track, slope.gravity
-    scale = track.length_scale
-    speed_scale = math.sqrt(g * scale)
+    results, outcome = simulate_curvature_lanes([slope], settings, record)
+    if isinstance(results[0], IntegrationFailure):
+        raise results[0]
+    return results[0], outcome
+
+
+def simulate_curvature_lanes(slopes, settings: Settings = Settings(), record: bool = False):
+    """Run-out of many problems at once by the method of curvature (§8), in lockstep.
+
+    Each released problem is one lane in nondimensional time ``τ = t √(g/ℓ)``, ``ℓ``
+    its track's length scale. Returns the :class:`Runout` of every problem, in order
+    (an :class:`IntegrationFailure` in place of a lane that could not finish), and the
+    integrator's :class:`~.curvature.Outcome` whose lanes are the released
+    problems in order (None if none released).
+    """
+    results = [None if slope.released else at_rest(slope, "curvature") for slope in slopes]
+    moving = [slope for slope in slopes if slope.released]
+    if not moving:
+        return results, None
+    geometry = SpiralLanes.of([slope.track for slope in moving])
+    friction = CoulombLanes.of([slope.friction for slope in moving])
+    gravity = np.array([slope.gravity for slope in moving])
+    scale = np.array([slope.track.length_scale for slope in moving])
+    speed_scale = np.sqrt(gravity * scale)
+
+    def normal_over_weight(y, yp, lanes):
+        ell = scale[lanes]
+        s = y * ell
+        return np.cos(geometry.slope(s, lanes)) + yp * yp * ell * geometry.curvature(s, lanes)
 
     def rhs(y, yp, lanes):
-        s = y * scale
-        slope_angle = track.slope(s)
-        normal = np.cos(slope_angle) + yp * yp * scale * track.curvature(s)  # N/W
-        resist = slope.friction.deceleration(g * normal, yp * speed_scale) / g
+        ell, g = scale[lanes], gravity[lanes]
+        s = y * ell
+        slope_angle = geometry.slope(s, lanes)
+        normal = np.cos(slope_angle) + yp * yp * ell * geometry.curvature(s, lanes)  # N/W
+        resist = friction.deceleration(g * normal, yp * speed_scale[lanes], lanes) / g
         return np.sin(slope_angle) - resist, resist * yp
 
     def speed(y, yp, lanes):
         return yp
 
-    def normal_over_weight(y, yp, lanes):
-        s = y * scale
-        return np.cos(track.slope(s)) + yp * yp * scale * track.curvature(s)
-
     def amplification(y, yp, lanes):
         with np.errstate(divide="ignore", invalid="ignore"):
-            return normal_over_weight(y, yp, lanes) / np.cos(track.slope(y * scale))
+            return normal_over_weight(y, yp, lanes) / np.cos(geometry.slope(y * scale[lanes], lanes))
 
     outcome = integrate(
         rhs,
-        0.0,
-        slope.release_speed / speed_scale,
-        track.length / scale,
+        np.zeros(len(moving)),
+        np.array([slope.release_speed for slope in moving]) / speed_scale,
+        np.array([slope.track.length for slope in moving]) / scale,
         monitors=(speed, amplification, normal_over_weight),
         settings=settings,
         record=record,
     )
-    event = int(outcome.event[0])
-    if event not in (FOOT, STOP):
-        raise RuntimeError("the method of curvature did not reach the foot or a stop; try a looser --tol")
-    v_peak, a_peak, n_peak = (float(p[0]) for p in outcome.peaks)
-    result = finish(
-        slope,
-        "curvature",
-        reached_foot=event == FOOT,
-        v_foot=float(outcome.yp[0]) * speed_scale,
-        v_max=v_peak * speed_scale,
-        t_end=float(outcome.tau[0]) * math.sqrt(scale / g),
-        s_curve=track.length if event == FOOT else float(outcome.y[0]) * scale,
-        peak_amplification=a_peak,
-        peak_normal=n_peak,
-    )
-    return result, outcome
+    time_scale = np.sqrt(scale / gravity)
+    finished = iter(range(len(moving)))
+    for index, slope in enumerate(slopes):
+        if results[index] is not None:
+            continue
+        lane = next(finished)
+        event = int(outcome.event[lane])
+        if event not in (FOOT, STOP):
+            results[index] = IntegrationFailure("the method of curvature did not reach the foot or a stop")
+            continue
+        v_peak, a_peak, n_peak = (float(p[lane]) for p in outcome.peaks)
+        results[index] = finish(
+            slope,
+            "curvature",
+            reached_foot=event == FOOT,
+            v_foot=float(outcome.yp[lane] * speed_scale[lane]),
+            v_max=v_peak * float(speed_scale[lane]),
+            t_end=float(outcome.tau[lane] * time_scale[lane]),
+            s_curve=slope.track.length if event == FOOT else float(outcome.y[lane] * scale[lane]),
+            peak_amplification=a_peak,
+            peak_normal=n_peak,
+        )
+    return results, outcome

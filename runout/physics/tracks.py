@@ -34,6 +34,10 @@ class Track(Protocol):
 
     def position(self, s): ...  # (x, z) [m]
 
+    def arc_length_at_slope(self, slope: float) -> float: ...  # first s where the slope is <= slope [m]
+
+    def arc_spiral(self) -> tuple[float, float, float]: ...  # (release slope, release R_c, k), see SpiralLanes
+
 
 @dataclass(frozen=True)
 class SpiralTrack:
@@ -83,6 +87,12 @@ class SpiralTrack:
     def position(self, s):
         return self.spiral.point(self.theta(s))
 
+    def arc_length_at_slope(self, slope: float) -> float:
+        return float(self.arc_length_at(self.spiral.theta_at_slope(min(slope, self._release_slope))))
+
+    def arc_spiral(self) -> tuple[float, float, float]:
+        return self._release_slope, self.release_radius_of_curvature, self.spiral.k
+
 
 @dataclass(frozen=True)
 class PlaneTrack:
@@ -114,3 +124,38 @@ class PlaneTrack:
     def position(self, s):
         remaining = self.length - np.asarray(s, dtype=float)
         return -remaining * math.cos(self.slope_angle), remaining * math.sin(self.slope_angle)
+
+    def arc_length_at_slope(self, slope: float) -> float:
+        return 0.0 if slope >= self.slope_angle else self.length  # the slope drops to 0 at the foot
+
+    def arc_spiral(self) -> tuple[float, float, float]:
+        return self.slope_angle, math.inf, 0.0
+
+
+@dataclass(frozen=True)
+class SpiralLanes:
+    """Many tracks of the log-spiral family at once, one per lane, in arc length from the release.
+
+    ``β(s) = β0 − log(1 + k s / R_c0) / k`` and ``κ(s) = 1 / (R_c0 + k s)`` (3.4)–(3.5);
+    a plane is the limit ``R_c0 → ∞``. This is what the lockstep integrator sees; a
+    surveyed profile of another shape would bring its own lanes class.
+    """
+
+    release_slope: np.ndarray
+    release_radius: np.ndarray
+    k: np.ndarray
+
+    @classmethod
+    def of(cls, tracks) -> SpiralLanes:
+        columns = np.array([track.arc_spiral() for track in tracks], dtype=float).reshape(-1, 3)
+        return cls(columns[:, 0].copy(), columns[:, 1].copy(), columns[:, 2].copy())
+
+    def slope(self, s, lanes):
+        k = self.k[lanes]
+        x = s / self.release_radius[lanes]
+        circular = k == 0.0
+        turned = np.where(circular, x, np.log1p(k * x) / np.where(circular, 1.0, k))
+        return self.release_slope[lanes] - turned
+
+    def curvature(self, s, lanes):
+        return 1.0 / (self.release_radius[lanes] + self.k[lanes] * s)
