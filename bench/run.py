@@ -1,4 +1,4 @@
-"""Benchmarks (`make bench`): cost of a single case, with named alternatives in the same run.
+"""Benchmarks (`make bench`): a single case and a µ sweep, with named alternatives in the same run.
 
 Prints medians over repeated runs and ratios; the machines are shared and noisy, so no
 threshold is asserted here.
@@ -18,7 +18,8 @@ import numpy as np  # noqa: E402
 from conftest import spiral_slope  # noqa: E402
 
 from runout.physics.exact import simulate_exact  # noqa: E402
-from runout.physics.runout import simulate_curvature  # noqa: E402
+from runout.physics.friction import Coulomb  # noqa: E402
+from runout.physics.runout import Slope, simulate_curvature, simulate_curvature_lanes  # noqa: E402
 
 CASES = {
     "Example 2 (k=0.3, 45°, µ=0.3)": (200.0, 0.3, 45.0, 0.3),
@@ -40,18 +41,23 @@ def median_seconds(function, repeats=15):
 
 
 def scipy_along_track(slope):
-    """The same problem by scipy's DOP853 (rtol 1e-8) with foot and stop events."""
+    """The same problem by scipy's DOP853 (rtol 1e-8) with foot and stop events.
+
+    The right-hand side is plain-float ``math`` (the along-track form on the spiral in
+    arc length), the fastest way to feed scipy one case at a time.
+    """
     from scipy.integrate import solve_ivp
 
-    track, g, mu = slope.track, slope.gravity, slope.friction.mu
+    release_slope, radius, k = slope.track.arc_spiral()
+    g, mu, length = slope.gravity, slope.friction.mu, slope.track.length
 
     def rhs(t, state):
         s, v = state
-        beta = float(track.slope(s))
-        return [v, g * math.sin(beta) - mu * (g * math.cos(beta) + v * v * float(track.curvature(s)))]
+        beta = release_slope - (math.log1p(k * s / radius) / k if k else s / radius)
+        return [v, g * math.sin(beta) - mu * (g * math.cos(beta) + v * v / (radius + k * s))]
 
     def foot(t, state):
-        return state[0] - track.length
+        return state[0] - length
 
     def stop(t, state):
         return state[1]
@@ -91,6 +97,25 @@ def main():
                     if reference and np.isfinite(reference):
                         worst = max(worst, abs(value - reference) / abs(reference))
     print(f"worst relative difference over k ∈ [-1, 2], β0 ∈ [10°, 90°], µ ∈ [0, 1]: {worst:.1e}")
+    sweep_benchmark()
+
+
+def sweep_benchmark(values=1000):
+    """issue 3: a 1000-value µ sweep in lockstep against a loop of solve_ivp(DOP853, rtol=1e-8)."""
+    base = spiral_slope(200.0, 0.3, 45.0, 0.3)
+    slopes = [Slope(base.track, Coulomb(float(mu)), base.gravity) for mu in np.linspace(0.01, 0.95, values)]
+    print(f"\nSweep of {values} values of µ on Example 2 (k = 0.3, β0 = 45°), default settings")
+    lockstep = median_seconds(lambda: simulate_curvature_lanes(slopes), repeats=5)
+    start = time.perf_counter()
+    for slope in slopes:
+        scipy_along_track(slope)
+    loop = time.perf_counter() - start
+    print(f"lockstep method of curvature: {lockstep * 1e3:8.1f} ms (median of 5)")
+    print(f"loop of scipy DOP853 rtol=1e-8 with foot and stop events: {loop * 1e3:8.1f} ms (one run)")
+    print(f"speed-up: {loop / lockstep:.1f}x")
+    results, _ = simulate_curvature_lanes(slopes)
+    worst = max(abs(r.H_over_L - e.H_over_L) / e.H_over_L for r, e in zip(results, map(simulate_exact, slopes)))
+    print(f"worst relative difference of H/L from the exact first integral: {worst:.1e}")
 
 
 if __name__ == "__main__":

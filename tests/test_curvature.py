@@ -58,15 +58,15 @@ def fixed_step_v_foot(slope, step):
     track, g = slope.track, slope.gravity
     scale = track.length_scale
 
-    def rhs(y, yp, lanes):
+    def rhs(y, yp):
         beta = track.slope(y * scale)
         return np.sin(beta) - slope.friction.mu * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale)), 0 * y
 
     y, yp, q, d = (np.zeros(1) for _ in range(4))
-    ypp, d = rhs(y, yp, None)
+    ypp, d = rhs(y, yp)
     end = track.length / scale
     while True:
-        y1, yp1, ypp1, q, d, ok = curvature_step(rhs, None, y, yp, ypp, q, d, step)
+        y1, yp1, ypp1, q, d, ok = curvature_step(rhs, y, yp, ypp, q, d, step)
         assert ok.all()
         if y1[0] >= end:
             break
@@ -99,23 +99,20 @@ def test_extrapolated_step_has_the_order_of_its_table():
     slope = spiral_slope(100.0, 0.3, 60.0, 0.2)
     track, scale = slope.track, slope.track.length_scale
 
-    def rhs(y, yp, lanes):
+    def rhs(y, yp):
         beta = track.slope(y * scale)
         return np.sin(beta) - 0.2 * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale)), 0 * y
 
     start = [np.array([0.1]), np.array([0.3])]
-    ypp, d = rhs(*start, None)
+    ypp, d = rhs(*start)
     state = (*start, ypp, np.zeros(1), d)
-    reference, _, _ = curvature.extrapolated_step(rhs, None, *state, np.array([0.005]))  # tiny step as truth
-    # march the tiny step to compare the two big steps against a converged answer
     errors = []
     for big in (0.4, 0.2):
-        best, _, _ = curvature.extrapolated_step(rhs, None, *state, np.array([big]))
-        n = int(round(big / 0.005))
-        y, yp, ypp_, q, d_ = state
-        for _ in range(n):
-            (y, yp, q), _, _ = curvature.extrapolated_step(rhs, None, y, yp, ypp_, q, d_, np.array([0.005]))
-            ypp_, d_ = rhs(y, yp, None)
+        best, _, _ = curvature.extrapolated_step(rhs, *state, np.array([big]))
+        y, yp, ypp_, q, d_ = state  # the truth: the same interval in steps of 0.005
+        for _ in range(int(round(big / 0.005))):
+            (y, yp, q), _, _ = curvature.extrapolated_step(rhs, y, yp, ypp_, q, d_, np.array([0.005]))
+            ypp_, d_ = rhs(y, yp)
         errors.append(abs(best[1, 0] - yp[0]))
     assert math.log2(errors[0] / errors[1]) > curvature.ORDER - 0.5
 
@@ -144,13 +141,13 @@ def test_friction_work_is_the_whole_fall_for_a_stop_on_the_curve():
 
 def test_guard_rejects_a_step_whose_denominator_vanishes():
     # y'' (y1 − y0) − (1 + y'²) → 0: a huge step on a stiff acceleration
-    def rhs(y, yp, lanes):
+    def rhs(y, yp):
         return np.full_like(y, 50.0), np.zeros_like(y)
 
     one = np.ones(1)
-    *_, ok = curvature_step(rhs, None, 0 * one, one, 50 * one, 0 * one, 0 * one, 0.5 * one)
+    *_, ok = curvature_step(rhs, 0 * one, one, 50 * one, 0 * one, 0 * one, 0.5 * one)
     assert not ok.any()
-    *_, ok = curvature_step(rhs, None, 0 * one, one, 50 * one, 0 * one, 0 * one, 1e-3 * one)
+    *_, ok = curvature_step(rhs, 0 * one, one, 50 * one, 0 * one, 0 * one, 1e-3 * one)
     assert ok.all()
 
 
@@ -173,11 +170,36 @@ def test_lanes_advance_independently():
     track, scale = slopes[0].track, slopes[0].track.length_scale
     mu = np.array([0.3, 0.6])
 
-    def rhs(y, yp, lanes):
-        beta = track.slope(y * scale)
-        resist = mu[lanes] * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale))
-        return np.sin(beta) - resist, resist * yp
+    def bind(lanes):
+        def rhs(y, yp):
+            beta = track.slope(y * scale)
+            resist = mu[lanes] * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale))
+            return np.sin(beta) - resist, resist * yp
 
-    outcome = curvature.integrate(rhs, np.zeros(2), np.zeros(2), track.length / scale)
+        return rhs, ()
+
+    outcome = curvature.integrate(bind, np.zeros(2), np.zeros(2), track.length / scale)
     assert list(outcome.event) == [curvature.FOOT, curvature.STOP]
     assert_allclose(outcome.tau[1] * math.sqrt(scale / slopes[1].gravity), alone[1], rtol=1e-12)
+
+
+def test_lockstep_sweep_agrees_with_exact_in_every_lane():
+    """1000 lanes of µ in one call, each within 1e-6 of the first integral.
+
+    Among them: blocks that stop just past the peak of N/W, where every monitor's rate is
+    zero at the stop (a peak detector that wants it negative misses the peak), and
+    blocks that barely reach the foot.
+    """
+    from runout.physics.friction import Coulomb
+    from runout.physics.runout import Slope, simulate_curvature_lanes
+
+    base = spiral_slope(200.0, 0.3, 45.0, 0.3)
+    slopes = [Slope(base.track, Coulomb(float(mu)), base.gravity) for mu in np.linspace(0.01, 0.95, 1000)]
+    results, _ = simulate_curvature_lanes(slopes)
+    for result, slope in zip(results, slopes):
+        exact = simulate_exact(slope)
+        assert result.reached_foot == exact.reached_foot
+        for name in ("v_foot", "t_stop", "L", "H_over_L", "v_max", "peak_amplification", "peak_N_over_W"):
+            expected = getattr(exact, name)
+            if expected is not None:
+                assert_allclose(getattr(result, name), expected, rtol=1e-6, err_msg=f"{name} at µ={slope.friction.mu}")

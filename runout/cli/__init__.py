@@ -1,11 +1,13 @@
-"""Command-line interface: ``runout simulate``."""
+"""Command-line interface: ``runout simulate``, ``sweep-mu`` and ``fit-spiral``."""
 
 from __future__ import annotations
 
 import click
 
 from .. import __version__
+from .fit import fit_spiral
 from .simulate import simulate
+from .sweep import sweep_mu
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -19,3 +21,5 @@ def main():
 
 
 main.add_command(simulate)
+main.add_command(sweep_mu)
+main.add_command(fit_spiral)

@@ -10,6 +10,7 @@ import sys
 import click
 
 FORMATS = ("table", "json", "jsonl", "csv")
+EXIT_OK, EXIT_INVALID = 0, 1  # click exits 2 on usage errors
 
 
 def output_options(command):
@@ -71,3 +72,37 @@ class Writer:
             click.echo(json.dumps(self.records, ensure_ascii=False, indent=2))
         elif self.format == "table" and self.records:
             self.table(self.records)
+
+
+def _cell(record: dict, key: str, digits: int | None) -> str:
+    value = record[key]
+    infinite = (record.get("unbounded") and key in ("s_flat", "L")) or (
+        key == "peak_amplification" and record.get("released") and value is None
+    )  # JSON has null for these; a person reads ∞
+    if infinite:
+        return "∞"
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float) and digits is not None:
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def print_table(title: str, columns, records) -> None:
+    """A rich table of ``records``; ``columns`` are ``(header, key, digits)``, digits None for text."""
+    from rich import box
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD)
+    for header, _, digits in columns:
+        table.add_column(escape(header), justify="left" if digits is None else "right", no_wrap=digits is not None)
+    for record in records:  # escape: "[m]" in a cell is text, not rich markup
+        table.add_row(*(escape(_cell(record, key, digits)) for _, key, digits in columns))
+    console = Console()
+    if not console.is_terminal:  # a pipe or a file: do not squeeze the table to 80 columns
+        console = Console(width=240)
+    console.print(table)

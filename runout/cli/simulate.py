@@ -2,19 +2,37 @@
 
 from __future__ import annotations
 
+import functools
 import glob
 import os
 
 import click
 
-from ..cases import Case, CaseError, read_cases
+from ..cases import CaseError, read_cases
 from ..physics.curvature import Settings
 from ..physics.exact import simulate_exact
-from ..physics.runout import simulate_curvature
-from .output import Writer, output_options, resolve_format
+from ..physics.runout import simulate_curvature_lanes
+from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, resolve_format
 from .records import runout_record
 
-EXIT_OK, EXIT_INVALID = 0, 1
+#: Valid cases integrated together in lockstep before their results are written.
+BATCH = 256
+
+COLUMNS = [
+    ("case", "name", None),
+    ("motion", "motion", None),
+    ("sphere regime", "regime_path", None),
+    ("v_foot m/s", "v_foot", 4),
+    ("s_flat m", "s_flat", 4),
+    ("N/(W cosβ) max", "peak_amplification", 4),
+    ("H/L", "H_over_L", 4),
+    ("µ", "mu", 3),
+    ("L m", "L", 4),
+    ("H m", "H", 4),
+    ("travel °", "travel_angle_deg", 3),
+    ("t_foot s", "t_foot", 4),
+    ("v_max m/s", "v_max", 4),
+]
 
 
 def expand(paths) -> list[str]:
@@ -26,80 +44,49 @@ def expand(paths) -> list[str]:
     return expanded
 
 
-def run_case(case: Case, method: str, tolerance: float):
-    """The :class:`~runout.physics.runout.Runout` of one case by the chosen method."""
-    if method == "exact":
-        return simulate_exact(case.slope)
-    result, _ = simulate_curvature(case.slope, Settings(tolerance=tolerance))
-    return result
+def method_options(command):
+    """``--method`` and ``--tol``, shared by the commands that run the model."""
+    command = click.option(
+        "--tol",
+        type=click.FloatRange(1e-13, 1e-3),
+        default=Settings.tolerance,
+        show_default=True,
+        help="Local error tolerance of the method of curvature (nondimensional).",
+    )(command)
+    return click.option(
+        "--method",
+        type=click.Choice(("curvature", "exact")),
+        default="curvature",
+        show_default=True,
+        help="curvature: the lecture's integrator (§8); exact: the first integral, no time stepping.",
+    )(command)
 
 
-def _cell(value, digits=4):
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
+def solve(slopes, method: str, tolerance: float) -> list:
+    """Results of many problems, in order; an exception stands in for a problem that failed."""
+    if method == "curvature":
+        results, _ = simulate_curvature_lanes(slopes, Settings(tolerance=tolerance))
+        return results
+    results = []
+    for slope in slopes:
+        try:
+            results.append(simulate_exact(slope))
+        except ValueError as error:
+            results.append(error)
+    return results
 
 
-def print_table(records) -> None:
-    from rich import box
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title="runout: sliding block (Vardoulakis 2008)", title_justify="left", box=box.SIMPLE_HEAD)
-    columns = [
-        ("case", "name", None),
-        ("motion", "motion", None),
-        ("sphere regime", "regime", None),
-        ("v_foot m/s", "v_foot", 4),
-        ("s_flat m", "s_flat", 4),
-        ("N/(W cosβ) max", "peak_amplification", 4),
-        ("H/L", "H_over_L", 4),
-        ("µ", "mu", 3),
-        ("L m", "L", 4),
-        ("H m", "H", 4),
-        ("travel °", "travel_angle_deg", 3),
-        ("t_foot s", "t_foot", 4),
-        ("v_max m/s", "v_max", 4),
-    ]
-    for header, _, digits in columns:
-        table.add_column(header, justify="left" if digits is None else "right", no_wrap=digits is not None)
-    for record in records:
-        row = []
-        for _, key, digits in columns:
-            value = record[key]
-            unbounded = (record["unbounded"] and key in ("s_flat", "L")) or (
-                key == "peak_amplification" and record["released"] and value is None
-            )  # JSON has null for these; a person reads ∞
-            if unbounded:
-                row.append("∞")
-            else:
-                row.append(_cell(value, digits or 4))
-        table.add_row(*row)
-    console = Console()
-    if not console.is_terminal:  # a pipe or a file: do not squeeze the table to 80 columns
-        console = Console(width=240)
-    console.print(table)
+def regime_path(record: dict) -> str:
+    """``rolling+sliding → rolling`` when the mass passes the transition slope."""
+    if record["transition"] is not None and record["regime"] == "rolling+sliding":
+        return "rolling+sliding → rolling"
+    return record["regime"]
 
 
 @click.command()
 @click.argument("cases", nargs=-1, required=True)
 @output_options
-@click.option(
-    "--method",
-    type=click.Choice(("curvature", "exact")),
-    default="curvature",
-    show_default=True,
-    help="curvature: the lecture's integrator (§8); exact: the first integral, no time stepping.",
-)
-@click.option(
-    "--tol",
-    type=click.FloatRange(1e-13, 1e-3),
-    default=Settings.tolerance,
-    show_default=True,
-    help="Local error tolerance of the method of curvature (nondimensional).",
-)
+@method_options
 def simulate(cases, output_format, method, tol):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
@@ -107,20 +94,34 @@ def simulate(cases, output_format, method, tol):
     standard error with file, document and key; the others are still computed.
     Exit status: 0 all cases ran, 1 some case was invalid, 2 usage error.
     """
-    writer = Writer(resolve_format(output_format), print_table)
+    output_format = resolve_format(output_format)
+    table = functools.partial(print_table, "runout: sliding block (Vardoulakis 2008)", COLUMNS)
+    writer = Writer(output_format, table)
     status = EXIT_OK
+    pending = []
+
+    def flush():
+        nonlocal status
+        for case, result in zip(pending, solve([case.slope for case in pending], method, tol)):
+            if isinstance(result, Exception):
+                click.echo(f"error: {case.source}: document {case.document}: {result}", err=True)
+                status = EXIT_INVALID
+                continue
+            record = runout_record(case, result)
+            if output_format == "table":
+                record["regime_path"] = regime_path(record)
+            writer.write(record)
+        pending.clear()
+
     for path in expand(cases):
         for item in read_cases(path):
             if isinstance(item, CaseError):
                 click.echo(f"error: {item}", err=True)
                 status = EXIT_INVALID
                 continue
-            try:
-                result = run_case(item, method, tol)
-            except (ValueError, RuntimeError) as error:
-                click.echo(f"error: {item.source}: document {item.document}: {error}", err=True)
-                status = EXIT_INVALID
-                continue
-            writer.write(runout_record(item, result))
+            pending.append(item)
+            if len(pending) >= BATCH:
+                flush()
+    flush()
     writer.close()
     raise SystemExit(status)

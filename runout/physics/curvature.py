@@ -9,12 +9,17 @@ extrapolated Euler code EULEX). The difference of the last two extrapolants cont
 comes near zero or the curvature estimate (8.5) says the circle is far from its line.
 
 Each lane (one run) has its own state, step size and events; lanes advance in
-lockstep as numpy arrays. Events are located inside a step by a root search on the
+lockstep as numpy arrays. Events are located inside a step by Newton's method on the
 macro-step size: the foot (``y`` reaches ``y_end``) and the stop (``y'`` reaches 0)
 end a lane; maxima of monitored functions of the state are recorded on the way.
 
 The integrator also carries ``q' = d(y, y')`` by the trapezoidal rule in the same
 extrapolation, which gives the work dissipated by friction for the energy balance.
+
+The problem comes as ``bind(lanes) -> (rhs, monitors)``: for the lanes ``lanes``
+(indices), ``rhs(y, yp) -> (ypp, d)`` and monitors ``m(y, yp)`` whose maxima are
+wanted. Binding once per macro step gathers the lanes' parameters once, not at every
+base step. ``y`` may be 1-D (lanes) or 2-D (rows of substep runs × lanes).
 """
 
 from __future__ import annotations
@@ -28,8 +33,8 @@ SUBSTEPS_COLUMN = SUBSTEPS[:, np.newaxis]
 ORDER = len(SUBSTEPS)
 FOOT, STOP, FAILED = 1, 2, 3
 
-#: Interior points at which a step is sampled when a monitored function peaks inside it.
-PEAK_SAMPLES = 7
+#: Points of the interpolant at which a step is sampled when a monitored function peaks inside it.
+PEAK_SAMPLES = 33
 
 #: Largest accepted value of the curvature error estimate (8.5) of one base step.
 CURVATURE_ESTIMATE_LIMIT = 0.05
@@ -49,7 +54,7 @@ class Settings:
     max_steps: int = 20_000
 
 
-def curvature_step(rhs, lanes, y, yp, ypp, q, d, h):
+def curvature_step(rhs, y, yp, ypp, q, d, h):
     """One base step (8.4) of size ``h``; returns the new state and an ok flag.
 
     ``ok`` is False where the denominator left the safe side of ``-(1 + y'²)`` or the
@@ -62,11 +67,11 @@ def curvature_step(rhs, lanes, y, yp, ypp, q, d, h):
     ok = (denominator < -0.5 * one_plus) & (estimate <= CURVATURE_ESTIMATE_LIMIT)
     yp_new = -(ypp * h + yp * one_plus) / denominator  # (8.4), second line
     y_new = y + dy
-    ypp_new, d_new = rhs(y_new, yp_new, lanes)  # (8.4), third line
+    ypp_new, d_new = rhs(y_new, yp_new)  # (8.4), third line
     return y_new, yp_new, ypp_new, q + 0.5 * h * (d + d_new), d_new, ok
 
 
-def extrapolated_step(rhs, lanes, y, yp, ypp, q, d, step):
+def extrapolated_step(rhs, y, yp, ypp, q, d, step):
     """Macro step of size ``step`` (per lane): extrapolated ``(y, y', q)``, error, ok.
 
     The ``n``-substep runs are independent, so they advance side by side as the rows
@@ -77,7 +82,7 @@ def extrapolated_step(rhs, lanes, y, yp, ypp, q, d, step):
     state = [np.repeat(part[np.newaxis], rows, axis=0) for part in (y, yp, ypp, q, d)]
     ok = np.ones(y.shape, dtype=bool)
     for i in range(rows):  # SUBSTEPS[j] == j + 1: rows i.. still have steps to take
-        *new, step_ok = curvature_step(rhs, lanes, *(part[i:] for part in state), h[i:])
+        *new, step_ok = curvature_step(rhs, *(part[i:] for part in state), h[i:])
         for part, value in zip(state, new):
             part[i:] = value
         ok &= np.all(step_ok, axis=0)
@@ -122,29 +127,57 @@ class Outcome:
     trajectories: tuple | None
 
 
-def _directional_derivative(monitor, lanes, y, yp, ypp):
-    """``dm/dτ`` of a monitor ``m(y, y')`` along the solution, by central differences."""
-    delta = 1e-6
-    ahead = monitor(y + delta * yp, yp + delta * ypp, lanes)
-    behind = monitor(y - delta * yp, yp - delta * ypp, lanes)
-    return (ahead - behind) / (2.0 * delta)
+def _monitor_values_and_rates(monitors, y, yp, ypp, central=False):
+    """Each monitor ``m(y, y')`` at the states and its rate ``dm/dτ`` along the solution.
 
-
-def _locate(rhs, lanes, start, step, g, g_start, g_end):
-    """Step size in ``(0, step]`` at which ``g`` crosses zero, by safeguarded Newton.
-
-    ``start`` is ``(y, y', y'', q, d)`` per lane; ``g(best, lanes)`` returns the event
-    function and its derivative in τ for extrapolated states ``best``. Returns the step
-    size and the extrapolated ``(y, y', q)`` there.
+    The rate only decides whether a peak lies inside a step (its sign), so inside the
+    loop a one-sided difference suffices and reuses the value. At a located event the
+    difference is central: at a stop, ``y' = 0``, a monitor even in ``y'`` (such as
+    N/W) then has the rate exactly 0 that it has in truth. Shapes (monitors, lanes).
     """
+    delta = 1e-7
+    values = np.array([monitor(y, yp) for monitor in monitors]).reshape(-1, y.size)
+    ahead = np.array([monitor(y + delta * yp, yp + delta * ypp) for monitor in monitors]).reshape(-1, y.size)
+    if not central:
+        return values, (ahead - values) / delta
+    behind = np.array([monitor(y - delta * yp, yp - delta * ypp) for monitor in monitors]).reshape(-1, y.size)
+    return values, (ahead - behind) / (2.0 * delta)
+
+
+def _hermite_root(g_start, g_end, rate_start, rate_end, step):
+    """Root in (0, step) of the cubic Hermite through the event function's ends (Newton)."""
+    fraction = np.clip(g_start / (g_start - g_end), 0.0, 1.0)  # regula falsi to start from
+    slope_start, slope_end = rate_start * step, rate_end * step
+    for _ in range(8):
+        t = fraction
+        h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
+        value = h00 * g_start + h10 * slope_start + h01 * g_end + h11 * slope_end
+        d00, d10, d01, d11 = 6 * t**2 - 6 * t, 3 * t**2 - 4 * t + 1, -6 * t**2 + 6 * t, 3 * t**2 - 2 * t
+        derivative = d00 * g_start + d10 * slope_start + d01 * g_end + d11 * slope_end
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fraction = np.clip(t - value / derivative, 0.0, 1.0)
+        fraction = np.where(np.isfinite(fraction), fraction, t)
+    return fraction * step
+
+
+def _locate(bind, lanes, start, step, g, ends):
+    """Step size in ``(0, step]`` at which the event function ``g`` crosses zero.
+
+    ``start`` is ``(y, y', y'', q, d)`` per lane; ``g(best, rhs, lanes)`` returns the
+    event function and its τ-derivative for extrapolated states ``best``; ``ends`` holds
+    those at the start and the end of the step. Safeguarded Newton starts from the root
+    of the cubic Hermite through the ends. Returns the step size and the extrapolated
+    ``(y, y', q)`` there.
+    """
+    (g_start, rate_start), (g_end, rate_end) = ends
     low, high = np.zeros_like(step), step.copy()
-    trial = step * g_start / (g_start - g_end)  # regula falsi for the first guess
+    trial = _hermite_root(g_start, g_end, rate_start, rate_end, step)
     root, at_root = step.copy(), np.empty((3, step.size))
     todo = np.arange(step.size)
     for _ in range(30):
-        sub = [part[todo] for part in start]
-        best, _, _ = extrapolated_step(rhs, lanes[todo], *sub, trial)
-        value, rate = g(best, lanes[todo])
+        rhs, _ = bind(lanes[todo])
+        best, _, _ = extrapolated_step(rhs, *(part[todo] for part in start), trial)
+        value, rate = g(best, rhs, lanes[todo])
         root[todo], at_root[:, todo] = trial, best
         same = np.sign(value) == np.sign(g_start[todo])
         low[todo] = np.where(same, trial, low[todo])
@@ -152,168 +185,234 @@ def _locate(rhs, lanes, start, step, g, g_start, g_end):
         newton = trial - value / rate
         inside = np.isfinite(newton) & (newton > low[todo]) & (newton < high[todo])
         following = np.where(inside, newton, 0.5 * (low[todo] + high[todo]))
-        done = (value == 0.0) | (np.abs(following - trial) <= 1e-13 * step[todo])
+        # Newton converges quadratically: once its correction is below √1e-13 of the step,
+        # the root is there to 1e-13, and a first-order Taylor move of the state is as good
+        close = inside & (np.abs(following - trial) <= 3e-7 * step[todo])
+        if close.any():
+            shift = (following - trial)[close]
+            ypp, d = rhs(best[0], best[1])
+            moved = best[:, close] + shift * np.stack((best[1, close], ypp[close], d[close]))
+            root[todo[close]], at_root[:, todo[close]] = following[close], moved
+        done = close | (value == 0.0) | (np.abs(following - trial) <= 1e-13 * step[todo])
         trial, todo = following[~done], todo[~done]
         if todo.size == 0:
             break
     return root, at_root
 
 
-def _peaks_inside(rhs, monitors, lanes, start, span, end):
-    """Maxima of the monitors inside steps where one of them turns from rising to falling.
+def _quintic_hermite(start, end, ypp_end, span, fractions):
+    """``y`` and ``y'`` inside steps from ``y, y', y''`` at both ends, shape (fractions, lanes).
 
-    Samples the step at interior points (one extrapolated call for all of them), then
-    evaluates each monitor once more at the vertex of the parabola through its best
-    sample and its neighbours: the peak value is insensitive to where it is, to second
-    order. Returns one array of peaks (−inf where none) per monitor.
+    The quintic Hermite interpolant: error O(H⁶) in ``y``, O(H⁵) in ``y'``.
     """
-    count = lanes.size
-    peaks = [np.full(count, -np.inf) for _ in monitors]
-    ypp_end = rhs(end[0], end[1], lanes)[0]
-    turning = np.zeros(count, dtype=bool)
-    for monitor in monitors:
-        rate_start = _directional_derivative(monitor, lanes, *start[:3])
-        rate_end = _directional_derivative(monitor, lanes, end[0], end[1], ypp_end)
-        turning |= (rate_start > 0.0) & (rate_end < 0.0)
-    if not turning.any():
-        return peaks
-    which = np.flatnonzero(turning)
-    fractions = np.linspace(0.0, 1.0, PEAK_SAMPLES + 2)
-    interior = fractions[1:-1]
-    tiled = np.tile(which, interior.size)
-    sub = [part[tiled] for part in start]
-    samples, _, _ = extrapolated_step(rhs, lanes[tiled], *sub, np.repeat(interior, which.size) * span[tiled])
-    y_all = np.vstack((start[0][which], samples[0].reshape(interior.size, -1), end[0][which]))
-    yp_all = np.vstack((start[1][which], samples[1].reshape(interior.size, -1), end[1][which]))
+    t = fractions[:, np.newaxis]
+    t2, t3, t4, t5 = t**2, t**3, t**4, t**5
+    basis = (
+        1 - 10 * t3 + 15 * t4 - 6 * t5,
+        t - 6 * t3 + 8 * t4 - 3 * t5,
+        0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
+        10 * t3 - 15 * t4 + 6 * t5,
+        -4 * t3 + 7 * t4 - 3 * t5,
+        0.5 * t3 - t4 + 0.5 * t5,
+    )
+    slopes = (
+        -30 * t2 + 60 * t3 - 30 * t4,
+        1 - 18 * t2 + 32 * t3 - 15 * t4,
+        t - 4.5 * t2 + 6 * t3 - 2.5 * t4,
+        30 * t2 - 60 * t3 + 30 * t4,
+        -12 * t2 + 28 * t3 - 15 * t4,
+        1.5 * t2 - 4 * t3 + 2.5 * t4,
+    )
+    h = span
+    data = (start[0], h * start[1], h * h * start[2], end[0], h * end[1], h * h * ypp_end)
+    y = sum(b * v for b, v in zip(basis, data))
+    yp = sum(b * v for b, v in zip(slopes, data)) / h
+    return y, yp
+
+
+def _turning(start_rates, end_rates):
+    """Steps in which some monitor turns from rising to falling.
+
+    A zero rate counts at either end, not at both: at a start from rest and at a stop
+    every monitor's rate is exactly 0 (each term carries a factor y').
+    """
+    rising, falling = start_rates >= 0.0, end_rates <= 0.0
+    return np.any(rising & falling & ((start_rates > 0.0) | (end_rates < 0.0)), axis=0)
+
+
+def _peak_values(bind, lanes, start, span, end):
+    """Maxima of the monitors inside the given steps (lanes may repeat), one array per monitor.
+
+    The peak is located on the quintic Hermite interpolant of the step (sampled finely,
+    refined by a parabola through the best sample and its neighbours), then the monitor
+    is evaluated once on an extrapolated step to that point: the peak value is
+    insensitive to where it is, to second order.
+    """
+    rhs, monitors = bind(lanes)
+    fractions = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    y_fine, yp_fine = _quintic_hermite(start, end, rhs(end[0], end[1])[0], span, fractions)
+    columns = np.arange(lanes.size)
     vertex_fraction = []
-    for index, monitor in enumerate(monitors):
-        values = np.nan_to_num(monitor(y_all, yp_all, lanes[which]), nan=-np.inf)
+    for monitor in monitors:
+        values = np.nan_to_num(monitor(y_fine, yp_fine), nan=-np.inf)
         best = np.clip(np.argmax(values, axis=0), 1, fractions.size - 2)
-        columns = np.arange(which.size)
         left, middle, right = (values[best + shift, columns] for shift in (-1, 0, 1))
         curvature = left - 2.0 * middle + right
         offset = np.where(curvature < 0.0, 0.5 * (left - right) / np.where(curvature < 0.0, curvature, 1.0), 0.0)
-        vertex_fraction.append(fractions[best] + np.clip(offset, -1.0, 1.0) * fractions[1])
-        peaks[index][which] = np.max(values, axis=0)
-    vertex_fraction = np.concatenate(vertex_fraction)
-    repeated = np.tile(which, len(monitors))
-    sub = [part[repeated] for part in start]
-    at_vertex, _, _ = extrapolated_step(rhs, lanes[repeated], *sub, vertex_fraction * span[repeated])
-    for index, monitor in enumerate(monitors):
-        part = slice(index * which.size, (index + 1) * which.size)
-        value = monitor(at_vertex[0, part], at_vertex[1, part], lanes[which])
-        peaks[index][which] = np.fmax(peaks[index][which], value)
-    return peaks
+        vertex_fraction.append(np.clip(fractions[best] + np.clip(offset, -1.0, 1.0) * fractions[1], 0.0, 1.0))
+    repeated = np.tile(np.arange(lanes.size), len(monitors))
+    rhs_repeated, _ = bind(lanes[repeated])
+    at_vertex, _, _ = extrapolated_step(
+        rhs_repeated, *(part[repeated] for part in start), np.concatenate(vertex_fraction) * span[repeated]
+    )
+    count = lanes.size
+    return [
+        monitor(at_vertex[0, index * count : (index + 1) * count], at_vertex[1, index * count : (index + 1) * count])
+        for index, monitor in enumerate(monitors)
+    ]
 
 
-def integrate(rhs, y0, yp0, y_end, monitors=(), settings=Settings(), record=False) -> Outcome:
+def _foot(y_end):
+    def event(best, rhs, lanes):
+        return best[0] - y_end[lanes], best[1]
+
+    return event
+
+
+def _stop(best, rhs, lanes):
+    return best[1], rhs(best[0], best[1])[0]
+
+
+def _gather(chunks):
+    """Concatenate per-iteration pieces: a list of tuples of arrays (or lists of arrays)."""
+    return [
+        [np.concatenate(parts, axis=-1) for parts in zip(*column)] if isinstance(column[0], list)
+        else np.concatenate(column, axis=-1)
+        for column in zip(*chunks)
+    ]  # fmt: skip
+
+
+def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcome:
     """Integrate ``y'' = f(y, y')`` per lane from ``(y0, yp0)`` until the foot or the stop.
 
     Parameters
     ----------
-    rhs : callable ``(y, yp, lanes) -> (ypp, d)``
-        Acceleration and dissipation rate for the lanes ``lanes`` (indices).
+    bind : callable ``lanes -> (rhs, monitors)``
+        The problem for the lanes ``lanes`` (indices): ``rhs(y, yp) -> (ypp, d)``,
+        acceleration and dissipation rate; ``monitors``, functions ``m(y, yp)`` of the
+        state whose maxima along the way are wanted.
     y0, yp0 : array
         Initial position and speed (nondimensional); ``yp0 >= 0`` and, where
         ``yp0 == 0``, ``f(y0, 0) > 0``.
     y_end : array
         Position of the foot.
-    monitors : sequence of callables ``(y, yp, lanes) -> m``
-        Functions of the state whose maxima along the way are wanted.
     record : bool
         Keep every accepted node (for time series and energy checks).
+
+    The loop only steps. A lane whose accepted step crosses the foot or comes to a stop
+    leaves the loop; its event, and the monitor peaks inside steps, are located after
+    the loop in one batch for all lanes (one call per event kind, one for the peaks).
     """
     y0 = np.atleast_1d(np.asarray(y0, dtype=float))
     count = y0.size
     yp0 = np.broadcast_to(np.asarray(yp0, dtype=float), y0.shape).copy()
     y_end = np.broadcast_to(np.asarray(y_end, dtype=float), y0.shape)
+    lanes = np.arange(count)
+    rhs, monitors = bind(lanes)
     event = np.zeros(count, dtype=int)
     final = np.full((4, count), np.nan)  # tau, y, yp, q at the end
-    peaks = [np.nan_to_num(monitor(y0, yp0, np.arange(count)), nan=-np.inf) for monitor in monitors]
+    peaks = [np.nan_to_num(monitor(y0, yp0), nan=-np.inf) for monitor in monitors]
     steps = np.zeros(count, dtype=int)
     trajectories = tuple(Trajectory() for _ in range(count)) if record else None
 
-    lanes = np.arange(count)
     tau, y, yp, q = np.zeros(count), y0.copy(), yp0.copy(), np.zeros(count)
-    ypp, d = rhs(y, yp, lanes)
+    ypp, d = rhs(y, yp)
+    _, rates = _monitor_values_and_rates(monitors, y, yp, ypp)
     step = np.full(count, settings.initial_step)
     if record:
         for lane in lanes:
             trajectories[lane].append(0.0, y[lane], yp[lane], 0.0)
-
-    def note(chosen, tau_at, state):
-        """Fold the monitors at a node into the peaks and record the node."""
-        for index, monitor in enumerate(monitors):
-            peaks[index][chosen] = np.fmax(peaks[index][chosen], monitor(state[0], state[1], chosen))
-        if record:
-            for lane, *values in zip(chosen, tau_at, *state):
-                trajectories[lane].append(*values)
-
-    def events(y_new, yp_new, sub):
-        """Event code per lane for a proposed end state: foot first, then stop."""
-        return np.where(y_new >= y_end[sub], FOOT, np.where(yp_new <= 0.0, STOP, 0))
-
-    def foot(best, sub):
-        return best[0] - y_end[sub], best[1]
-
-    def stop(best, sub):
-        return best[1], rhs(best[0], best[1], sub)[0]
-
-    event_functions = {FOOT: foot, STOP: stop}
+    crossings = {FOOT: [], STOP: []}  # steps that end in an event, located after the loop
+    turns = []  # steps inside which a monitor peaks, evaluated after the loop
 
     at_foot = y0 >= y_end
     event[at_foot] = FOOT
     final[:, at_foot] = np.stack((tau, y, yp, q))[:, at_foot]
     keep = ~at_foot
-    lanes, tau, y, yp, ypp, q, d, step = (a[keep] for a in (lanes, tau, y, yp, ypp, q, d, step))
+    lanes, tau, y, yp, ypp, q, d, step, rates = (a[..., keep] for a in (lanes, tau, y, yp, ypp, q, d, step, rates))
 
     while lanes.size:
-        best, error, ok = extrapolated_step(rhs, lanes, y, yp, ypp, q, d, step)
+        rhs, monitors = bind(lanes)
+        best, error, ok = extrapolated_step(rhs, y, yp, ypp, q, d, step)
         steps[lanes] += 1
         ratio = error / settings.tolerance
         accept = ok & (ratio <= 1.0)
         factor = np.clip(0.9 * np.maximum(ratio, 1e-12) ** (-1.0 / ORDER), 0.2, 4.0)
         next_step = np.where(ok, step * factor, 0.25 * step)
-        kind = np.where(accept, events(best[0], best[1], lanes), 0)
-        end_tau = tau + step
-        end = best.copy()
-        for code, g in event_functions.items():
+        # the event of an accepted step, foot first: y rises until the stop, so a foot
+        # crossed in the step comes before any stop in it
+        kind = np.where(accept & (best[0] >= y_end[lanes]), FOOT, np.where(accept & (best[1] <= 0.0), STOP, 0))
+        for code, found in crossings.items():
             mask = kind == code
-            if not mask.any():
-                continue
-            sub = [part[mask] for part in (y, yp, ypp, q, d)]
-            g_start, _ = g(np.stack((sub[0], sub[1], sub[3])), lanes[mask])
-            g_end, _ = g(best[:, mask], lanes[mask])
-            root, at_event = _locate(rhs, lanes[mask], sub, step[mask], g, g_start, g_end)
-            if code == FOOT:  # pin the located event exactly on its surface
-                at_event[0] = y_end[lanes[mask]]
-            else:
-                at_event[1] = 0.0
-            end[:, mask] = at_event
-            end_tau[mask] = tau[mask] + root
-        if monitors and accept.any():
-            start = [part[accept] for part in (y, yp, ypp, q, d)]
-            span = (end_tau - tau)[accept]
-            found = _peaks_inside(rhs, monitors, lanes[accept], start, span, end[:, accept])
-            for index, peak in enumerate(found):
-                peaks[index][lanes[accept]] = np.fmax(peaks[index][lanes[accept]], peak)
-        note(lanes[accept], end_tau[accept], end[:, accept])
-        done = kind > 0
-        event[lanes[done]] = kind[done]
-        final[:, lanes[done]] = np.vstack((end_tau, end))[:, done]
+            if mask.any():
+                start = [part[mask] for part in (y, yp, ypp, q, d)]
+                found.append((lanes[mask], start, step[mask], tau[mask], rates[:, mask], best[:, mask]))
+        moving = accept & (kind == 0)
+        if moving.any():
+            ypp_new, d_new = rhs(best[0], best[1])
+            values, end_rates = _monitor_values_and_rates(monitors, best[0], best[1], ypp_new)
+            turned = moving & _turning(rates, end_rates)
+            if turned.any():
+                turns.append(
+                    (lanes[turned], [part[turned] for part in (y, yp, ypp, q, d)], step[turned], best[:, turned])
+                )
+            for index in range(len(monitors)):
+                peaks[index][lanes[moving]] = np.fmax(peaks[index][lanes[moving]], values[index, moving])
+            if record:
+                for lane, *values in zip(lanes[moving], (tau + step)[moving], *best[:, moving]):
+                    trajectories[lane].append(*values)
+            tau = np.where(moving, tau + step, tau)
+            y, yp, q = (np.where(moving, new, old) for new, old in zip(best, (y, yp, q)))
+            ypp, d = np.where(moving, ypp_new, ypp), np.where(moving, d_new, d)
+            rates = np.where(moving, end_rates, rates)
 
         failed = ~accept & ((next_step < 1e-14) | (steps[lanes] >= settings.max_steps))
         event[lanes[failed]] = FAILED
         final[:, lanes[failed]] = np.stack((tau, y, yp, q))[:, failed]
+        keep = (kind == 0) & ~failed
+        lanes, tau, y, yp, ypp, q, d, step, rates = (
+            a[..., keep] for a in (lanes, tau, y, yp, ypp, q, d, next_step, rates)
+        )
 
-        moving = accept & ~done
-        tau = np.where(moving, end_tau, tau)
-        y, yp, q = (np.where(moving, new, old) for new, old in zip(end, (y, yp, q)))
-        if moving.any():
-            ypp, d = ypp.copy(), d.copy()
-            ypp[moving], d[moving] = rhs(y[moving], yp[moving], lanes[moving])
-        keep = ~(done | failed)
-        lanes, tau, y, yp, ypp, q, d, step = (a[keep] for a in (lanes, tau, y, yp, ypp, q, d, next_step))
+    event_functions = {FOOT: _foot(y_end), STOP: _stop}
+    for code, found in crossings.items():
+        if not found:
+            continue
+        chosen, start, step, tau, start_rates, best = _gather(found)
+        bound, monitors = bind(chosen)
+        g = event_functions[code]
+        ends = (g(np.stack((start[0], start[1], start[3])), bound, chosen), g(best, bound, chosen))
+        root, at_event = _locate(bind, chosen, start, step, g, ends)
+        if code == FOOT:  # pin the located event exactly on its surface
+            at_event[0] = y_end[chosen]
+        else:
+            at_event[1] = 0.0
+        event[chosen] = code
+        final[:, chosen] = np.vstack((tau + root, at_event))
+        ypp_event = bound(at_event[0], at_event[1])[0]
+        values, end_rates = _monitor_values_and_rates(monitors, at_event[0], at_event[1], ypp_event, central=True)
+        for index in range(len(monitors)):
+            peaks[index][chosen] = np.fmax(peaks[index][chosen], values[index])
+        if record:
+            for lane, *node in zip(chosen, tau + root, *at_event):
+                trajectories[lane].append(*node)
+        turned = _turning(start_rates, end_rates)
+        if turned.any():
+            turns.append((chosen[turned], [part[turned] for part in start], root[turned], at_event[:, turned]))
+    if turns and monitors:
+        chosen, start, span, end = _gather(turns)
+        for index, values in enumerate(_peak_values(bind, chosen, start, span, end)):
+            np.fmax.at(peaks[index], chosen, values)
 
     return Outcome(
         event=event,

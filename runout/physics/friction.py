@@ -1,9 +1,10 @@
 """Basal friction laws.
 
-A friction law gives the resisting (tangential) force per unit mass from the normal
-force per unit mass and the speed, says whether the block stays at rest on a slope,
-and how far it runs on the horizontal flat. Coulomb friction (3.10) is the lecture's;
-a Voellmy law would add a drag term behind the same three methods.
+A friction law says whether the block stays at rest on a slope and how far it runs on
+the horizontal flat; its lanes form (one parameter set per lane, for the lockstep
+integrator) gives the resisting force per unit mass from the normal force per unit mass
+and the speed. Coulomb friction (3.10) is the lecture's; a Voellmy law would add a drag
+term behind the same methods.
 """
 
 from __future__ import annotations
@@ -28,10 +29,6 @@ class Coulomb:
     def friction_angle(self) -> float:
         """``φ = atan µ`` [rad] (3.9)."""
         return math.atan(self.mu)
-
-    def deceleration(self, normal_acceleration, speed):
-        """Friction force per unit mass [m/s²] from ``N / M`` [m/s²] and the speed [m/s]."""
-        return self.mu * normal_acceleration
 
     def holds(self, slope: float) -> bool:
         """Whether static friction holds a block at rest on ``slope`` [rad]: ``tan β ≤ µ``."""
@@ -60,6 +57,10 @@ class CoulombLanes:
     def of(cls, laws) -> CoulombLanes:
         return cls(np.array([law.mu for law in laws], dtype=float))
 
-    def deceleration(self, normal_acceleration, speed, lanes):
-        """Friction force per unit mass [m/s²] of the lanes ``lanes``."""
-        return self.mu[lanes] * normal_acceleration
+    def take(self, lanes) -> CoulombLanes:
+        """The lanes ``lanes`` (indices) only."""
+        return CoulombLanes(self.mu[lanes])
+
+    def deceleration(self, normal_acceleration, speed):
+        """Friction force per unit mass [m/s²], lane by lane."""
+        return self.mu * normal_acceleration

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -37,19 +38,21 @@ class Slope:
     gravity: float = 9.81
     release_speed: float = 0.0
 
-    @property
+    @cached_property
     def release_slope(self) -> float:
         """Slope at the release [rad]."""
         return float(self.track.slope(0.0))
 
-    @property
+    @cached_property
     def released(self) -> bool:
         """Whether the block moves: it has a speed, or ``tan β0 > µ``."""
         return self.release_speed > 0.0 or not self.friction.holds(self.release_slope)
 
-    def normal_acceleration(self, s, speed):
-        """``N / M = g cos β + v² / R_c`` [m/s²] (SPEC §1.4)."""
-        return self.gravity * np.cos(self.track.slope(s)) + speed * speed * self.track.curvature(s)
+    @cached_property
+    def release_normal_over_weight(self) -> float:
+        """``N / W`` at the release (SPEC §1.4)."""
+        curvature = float(self.track.curvature(0.0))
+        return math.cos(self.release_slope) + self.release_speed**2 * curvature / self.gravity
 
     def release_amplification(self) -> float:
         """``N / (W cos β)`` at the release, with its limit 3 at a vertical start from rest.
@@ -60,8 +63,7 @@ class Slope:
         cos_slope = math.cos(self.release_slope)
         if cos_slope < 1e-12:
             return 3.0 if self.release_speed == 0.0 else math.inf
-        normal = float(self.normal_acceleration(0.0, self.release_speed))
-        return normal / (self.gravity * cos_slope)
+        return self.release_normal_over_weight / cos_slope
 
     def transition(self, reach: float) -> float | None:
         """Arc length [m] where the slope first drops to ``atan(3.5 µ)`` within ``reach``.
@@ -183,7 +185,7 @@ def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_a
         x, z = slope.track.position(s_curve)
         stop_on_curve = (float(x), float(z))
     release_amplification = slope.release_amplification()
-    release_normal = float(slope.normal_acceleration(0.0, slope.release_speed)) / slope.gravity
+    release_normal = slope.release_normal_over_weight
     return Runout(
         slope=slope,
         method=method,
@@ -232,32 +234,36 @@ def simulate_curvature_lanes(slopes, settings: Settings = Settings(), record: bo
     scale = np.array([slope.track.length_scale for slope in moving])
     speed_scale = np.sqrt(gravity * scale)
 
-    def normal_over_weight(y, yp, lanes):
-        ell = scale[lanes]
-        s = y * ell
-        return np.cos(geometry.slope(s, lanes)) + yp * yp * ell * geometry.curvature(s, lanes)
+    def bind(lanes):
+        """The equations of motion and the monitors of the lanes ``lanes``, nondimensional."""
+        ell, g, speed_unit = scale[lanes], gravity[lanes], speed_scale[lanes]
+        track, law = geometry.take(lanes), friction.take(lanes)
 
-    def rhs(y, yp, lanes):
-        ell, g = scale[lanes], gravity[lanes]
-        s = y * ell
-        slope_angle = geometry.slope(s, lanes)
-        normal = np.cos(slope_angle) + yp * yp * ell * geometry.curvature(s, lanes)  # N/W
-        resist = friction.deceleration(g * normal, yp * speed_scale[lanes], lanes) / g
-        return np.sin(slope_angle) - resist, resist * yp
+        def normal_over_weight(y, yp):
+            s = y * ell
+            return np.cos(track.slope(s)) + yp * yp * ell * track.curvature(s)
 
-    def speed(y, yp, lanes):
-        return yp
+        def rhs(y, yp):
+            s = y * ell
+            slope_angle = track.slope(s)
+            normal = np.cos(slope_angle) + yp * yp * ell * track.curvature(s)  # N/W
+            resist = law.deceleration(g * normal, yp * speed_unit) / g
+            return np.sin(slope_angle) - resist, resist * yp
 
-    def amplification(y, yp, lanes):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return normal_over_weight(y, yp, lanes) / np.cos(geometry.slope(y * scale[lanes], lanes))
+        def speed(y, yp):
+            return yp
+
+        def amplification(y, yp):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return normal_over_weight(y, yp) / np.cos(track.slope(y * ell))
+
+        return rhs, (speed, amplification, normal_over_weight)
 
     outcome = integrate(
-        rhs,
+        bind,
         np.zeros(len(moving)),
         np.array([slope.release_speed for slope in moving]) / speed_scale,
         np.array([slope.track.length for slope in moving]) / scale,
-        monitors=(speed, amplification, normal_over_weight),
         settings=settings,
         record=record,
     )

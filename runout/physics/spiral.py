@@ -17,19 +17,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Below this |k| the k → 0 limits below are exact in floating point (|k x| ≪ 1e-16 x),
+#: while k x itself could underflow (k may be subnormal).
+NEGLIGIBLE_K = 1e-150
+
 
 def log1p_ratio(x, k):
-    """``log(1 + k x) / k`` with its exact limit ``x`` at ``k = 0``."""
+    """``log(1 + k x) / k`` with its exact limit ``x`` as ``k → 0``."""
     x = np.asarray(x, dtype=float)
-    if k == 0.0:
+    if abs(k) < NEGLIGIBLE_K:
         return x
     return np.log1p(k * x) / k
 
 
 def expm1_ratio(x, k):
-    """``(exp(k x) − 1) / k`` with its exact limit ``x`` at ``k = 0``."""
+    """``(exp(k x) − 1) / k`` with its exact limit ``x`` as ``k → 0``."""
     x = np.asarray(x, dtype=float)
-    if k == 0.0:
+    if abs(k) < NEGLIGIBLE_K:
         return x
     return np.expm1(k * x) / k
 

@@ -15,7 +15,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .spiral import LogSpiral, expm1_ratio, log1p_ratio
+from .spiral import NEGLIGIBLE_K, LogSpiral, expm1_ratio, log1p_ratio
 
 
 class Track(Protocol):
@@ -150,12 +150,18 @@ class SpiralLanes:
         columns = np.array([track.arc_spiral() for track in tracks], dtype=float).reshape(-1, 3)
         return cls(columns[:, 0].copy(), columns[:, 1].copy(), columns[:, 2].copy())
 
-    def slope(self, s, lanes):
-        k = self.k[lanes]
-        x = s / self.release_radius[lanes]
-        circular = k == 0.0
-        turned = np.where(circular, x, np.log1p(k * x) / np.where(circular, 1.0, k))
-        return self.release_slope[lanes] - turned
+    @cached_property
+    def _k_log(self) -> np.ndarray:
+        """``k`` with |k| below NEGLIGIBLE_K raised to it, where ``log1p(k x) / k`` is ``x`` to rounding."""
+        return np.where(np.abs(self.k) < NEGLIGIBLE_K, NEGLIGIBLE_K, self.k)
 
-    def curvature(self, s, lanes):
-        return 1.0 / (self.release_radius[lanes] + self.k[lanes] * s)
+    def take(self, lanes) -> SpiralLanes:
+        """The lanes ``lanes`` (indices) only."""
+        return SpiralLanes(self.release_slope[lanes], self.release_radius[lanes], self.k[lanes])
+
+    def slope(self, s):
+        k = self._k_log
+        return self.release_slope - np.log1p(k * (s / self.release_radius)) / k
+
+    def curvature(self, s):
+        return 1.0 / (self.release_radius + self.k * s)

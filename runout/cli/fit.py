@@ -1,0 +1,148 @@
+"""``runout fit-spiral``: the log-spiral through two survey points (SPEC §1.3)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+import yaml
+
+from ..physics.spiral import LogSpiral, SurveyPoint, fit_polar, fit_survey
+from .output import Writer, output_options, print_table, resolve_format
+
+
+def _triple(count: int, meaning: str):
+    def parse(ctx, param, value):
+        if value is None:
+            return None
+        parts = [value] if isinstance(value, str) else list(value)
+        numbers = []
+        for part in parts:
+            try:
+                item = [float(piece) for piece in part.split(",")]
+            except ValueError:
+                raise click.BadParameter(f"expected {meaning}, got {part!r}") from None
+            if len(item) != count or not all(math.isfinite(x) for x in item):
+                raise click.BadParameter(f"expected {meaning} (finite numbers), got {part!r}")
+            numbers.append(item)
+        return numbers[0] if isinstance(value, str) else numbers
+
+    return parse
+
+
+def fit_record(spiral: LogSpiral, theta_1: float, theta_2: float) -> dict:
+    """Everything an engineer reads off the fitted spiral; SI units, angles in degrees."""
+    foot = spiral.foot_theta
+    (x1, z1), (x2, z2), (xf, zf) = (tuple(float(v) for v in spiral.point(t)) for t in (theta_1, theta_2, foot))
+    return {
+        "a": spiral.scale,
+        "k": spiral.k,
+        "alpha_deg": math.degrees(spiral.alpha),
+        "pole": {"x": spiral.pole_x, "z": spiral.pole_z},
+        "theta1_deg": math.degrees(theta_1),
+        "theta2_deg": math.degrees(theta_2),
+        "slope1_deg": math.degrees(float(spiral.slope(theta_1))),
+        "slope2_deg": math.degrees(float(spiral.slope(theta_2))),
+        "p1": {"x": x1, "z": z1},
+        "p2": {"x": x2, "z": z2},
+        "release": {"x": x1, "z": z1},
+        "foot": {"x": xf, "z": zf},
+        "curve_height": z1 - zf,
+        "curve_width": xf - x1,
+        "curve_length": float(spiral.arc_length(theta_1, foot)),
+        "radius_of_curvature_p1": float(spiral.curvature_radius(theta_1)),
+        "radius_of_curvature_p2": float(spiral.curvature_radius(theta_2)),
+    }
+
+
+def _vertical_table(records) -> None:
+    labels = {
+        "a": "a [m]", "k": "k = cot α", "alpha_deg": "α [°]", "pole": "pole (x, z) [m]",
+        "theta1_deg": "θ1 [°]", "theta2_deg": "θ2 [°]", "slope1_deg": "slope at P1 [°]",
+        "slope2_deg": "slope at P2 [°]", "release": "release = P1 (x, z) [m]", "p2": "P2 (x, z) [m]",
+        "foot": "foot, slope 0 (x, z) [m]", "curve_height": "height of the curved part [m]",
+        "curve_width": "horizontal extent of the curved part [m]", "curve_length": "arc length P1 → foot [m]",
+        "radius_of_curvature_p1": "radius of curvature at P1 [m]",
+        "radius_of_curvature_p2": "radius of curvature at P2 [m]",
+    }  # fmt: skip
+    rows = []
+    for key, label in labels.items():
+        value = records[0][key]
+        text = f"({value['x']:.6g}, {value['z']:.6g})" if isinstance(value, dict) else f"{value:.8g}"
+        rows.append({"quantity": label, "value": text})
+    print_table("runout fit-spiral", [("quantity", "quantity", None), ("value", "value", None)], rows)
+
+
+def _case_text(name, kind, points, mu, spiral, record) -> str:
+    keys = ("x", "z", "slope_deg") if kind == "survey" else ("R", "theta_deg")
+    document = {
+        "name": name,
+        "track": {kind: {label: dict(zip(keys, point)) for label, point in zip(("p1", "p2"), points)}},
+        "friction": {"mu": mu},
+    }
+    header = (
+        "# Written by `runout fit-spiral`. The fitted log-spiral R = a e^{kθ}:\n"
+        f"#   a = {spiral.scale!r} m, k = {spiral.k!r} (α = {record['alpha_deg']:.6g}°),\n"
+        f"#   pole at ({spiral.pole_x!r}, {spiral.pole_z!r}) m, foot at ({record['foot']['x']:.6g},"
+        f" {record['foot']['z']:.6g}) m.\n"
+        "# The block is released at p1 and slides down to the foot, then onto the flat.\n"
+    )
+    return header + yaml.safe_dump(document, sort_keys=False, allow_unicode=True)
+
+
+@click.command(name="fit-spiral")
+@click.option("--p1", callback=_triple(3, "x,z,slope_deg"), help="Uphill survey point: x,z,slope_deg.")
+@click.option("--p2", callback=_triple(3, "x,z,slope_deg"), help="Downhill survey point: x,z,slope_deg.")
+@click.option(
+    "--polar",
+    nargs=2,
+    callback=_triple(2, "R,theta_deg"),
+    help="Polar form around the pole (3.6)–(3.7): R1,theta1_deg R2,theta2_deg.",
+)
+@click.option("--emit-case", type=click.Path(dir_okay=False, writable=True), help="Write a runnable case file here.")
+@click.option("--mu", type=click.FloatRange(min=0.0), help="Friction coefficient for --emit-case.")
+@click.option("--phi-deg", type=click.FloatRange(0.0, 90.0, max_open=True), help="Friction angle [°] for --emit-case.")
+@click.option("--name", default="fitted spiral", show_default=True, help="Case name for --emit-case.")
+@output_options
+def fit_spiral(p1, p2, polar, emit_case, mu, phi_deg, name, output_format):
+    """The log-spiral R = a e^{kθ} through two points of a slope.
+
+    Survey form: --p1 and --p2 give two points of the ground profile (x to the right,
+    downslope; z up) with the slope measured there. A unique spiral exists when the
+    chord P1→P2 dips strictly between the two slopes. Polar form: --polar gives the two
+    points by radius and polar angle around the pole, as in the lecture.
+    """
+    survey = p1 is not None or p2 is not None
+    if survey == bool(polar):
+        raise click.UsageError("give either --p1 and --p2 (survey form) or --polar (polar form)")
+    if survey and (p1 is None or p2 is None):
+        raise click.UsageError("the survey form needs both --p1 and --p2")
+    if emit_case and (mu is None) == (phi_deg is None):
+        raise click.UsageError("--emit-case needs the friction: give --mu or --phi-deg")
+    try:
+        if survey:
+            upper, lower = (SurveyPoint(x, z, math.radians(slope)) for x, z, slope in (p1, p2))
+            spiral = fit_survey(upper, lower)
+            theta_1, theta_2 = (float(spiral.theta_at_slope(point.slope)) for point in (upper, lower))
+        else:
+            (r1, t1), (r2, t2) = polar
+            spiral = fit_polar(r1, math.radians(t1), r2, math.radians(t2))
+            theta_1, theta_2 = math.radians(t1), math.radians(t2)
+            release_slope = float(spiral.slope(theta_1))
+            if not 0.0 < release_slope <= 0.5 * math.pi:
+                raise ValueError(
+                    f"the fitted spiral's slope at p1 is {math.degrees(release_slope):.6g}°; a slope profile needs"
+                    " slopes in (0°, 90°] there (is theta1 on the downhill side of the pole?)"
+                )
+    except ValueError as error:
+        raise click.ClickException(str(error)) from None
+    record = fit_record(spiral, theta_1, theta_2)
+    writer = Writer(resolve_format(output_format), _vertical_table)
+    writer.write(record)
+    writer.close()
+    if emit_case:
+        friction = mu if mu is not None else math.tan(math.radians(phi_deg))
+        points = (p1, p2) if survey else polar
+        Path(emit_case).write_text(_case_text(name, "survey" if survey else "polar", points, friction, spiral, record))
+        click.echo(f"wrote {emit_case}", err=True)

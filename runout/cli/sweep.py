@@ -1,0 +1,128 @@
+"""``runout sweep-mu CASE``: H/L against the friction coefficient (the lecture's Figure 6-1)."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import click
+import numpy as np
+
+from ..cases import CaseError, read_cases
+from ..physics.friction import Coulomb
+from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, resolve_format
+from .records import motion
+from .simulate import method_options, solve
+
+COLUMNS = [
+    ("case", "name", None),
+    ("µ", "mu", 4),
+    ("φ °", "phi_deg", 4),
+    ("motion", "motion", None),
+    ("H/L", "H_over_L", 5),
+    ("H/L − µ", "heim_excess", 3),
+    ("L m", "L", 5),
+    ("H m", "H", 5),
+    ("v_foot m/s", "v_foot", 4),
+    ("N/(W cosβ) max", "peak_amplification", 4),
+]
+
+
+def _numbers(text: str, option: str) -> list[float]:
+    try:
+        values = [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise click.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=option) from None
+    if not values:
+        raise click.BadParameter("give at least one value", param_hint=option)
+    return values
+
+
+def friction_values(mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps) -> np.ndarray:
+    """The friction coefficients to sweep, from exactly one of the four ways to give them."""
+    given = {
+        "--mu": mu is not None,
+        "--phi-deg": phi_deg is not None,
+        "--phi-deg-min/--phi-deg-max": phi_deg_min is not None or phi_deg_max is not None,
+    }
+    if sum(given.values()) > 1 or (given["--phi-deg-min/--phi-deg-max"] and (mu_min, mu_max) != (0.05, 1.0)):
+        raise click.UsageError(
+            "give the friction values one way: --mu, --phi-deg, --mu-min/--mu-max or --phi-deg-min/--phi-deg-max"
+        )
+    if mu is not None:
+        values = np.array(_numbers(mu, "--mu"))
+    elif phi_deg is not None:
+        values = np.tan(np.radians(_numbers(phi_deg, "--phi-deg")))
+    elif given["--phi-deg-min/--phi-deg-max"]:
+        low, high = phi_deg_min if phi_deg_min is not None else 1.0, phi_deg_max if phi_deg_max is not None else 45.0
+        if not 0.0 <= low <= high < 90.0:
+            raise click.BadParameter("need 0 <= --phi-deg-min <= --phi-deg-max < 90", param_hint="--phi-deg-min")
+        values = np.tan(np.radians(np.linspace(low, high, steps)))
+    else:
+        if not 0.0 <= mu_min <= mu_max:
+            raise click.BadParameter("need 0 <= --mu-min <= --mu-max", param_hint="--mu-min")
+        values = np.linspace(mu_min, mu_max, steps)
+    if not np.all(np.isfinite(values) & (values >= 0.0)):
+        raise click.BadParameter("friction coefficients must be finite and >= 0", param_hint="--mu")
+    return values
+
+
+def sweep_record(case, mu: float, result) -> dict:
+    ratio = result.H_over_L
+    return {
+        "name": case.name,
+        "mu": mu,
+        "phi_deg": math.degrees(math.atan(mu)),
+        "released": result.released,
+        "motion": motion(result),
+        "reached_foot": result.reached_foot,
+        "unbounded": result.unbounded,
+        "H_over_L": ratio,
+        "heim_excess": None if ratio is None else ratio - mu,
+        "L": None if math.isinf(result.L) else result.L,
+        "H": result.H,
+        "v_foot": result.v_foot,
+        "peak_amplification": None if result.peak_amplification is None or math.isinf(result.peak_amplification)
+        else result.peak_amplification,
+        "method": result.method,
+    }  # fmt: skip
+
+
+@click.command(name="sweep-mu")
+@click.argument("case")
+@click.option("--mu", help="Comma-separated friction coefficients, e.g. 0.1,0.2,0.3.")
+@click.option("--phi-deg", help="Comma-separated friction angles [°].")
+@click.option("--mu-min", type=float, default=0.05, show_default=True, help="Smallest µ of an even range.")
+@click.option("--mu-max", type=float, default=1.0, show_default=True, help="Largest µ of an even range.")
+@click.option("--phi-deg-min", type=float, help="Smallest friction angle [°] of an even range.")
+@click.option("--phi-deg-max", type=float, help="Largest friction angle [°] of an even range.")
+@click.option("--steps", type=click.IntRange(1, 1_000_000), default=20, show_default=True, help="Values in a range.")
+@output_options
+@method_options
+def sweep_mu(case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps, output_format, method, tol):
+    """H/L, L, H, v_foot and peak amplification against µ for the case in CASE.
+
+    The lecture's Figure 6-1: H/L ≈ µ (Heim) at low friction, growing faster than µ at high
+    friction where the curvature of the track amplifies the normal force. The friction of
+    the case file is replaced by each value; all values run together in lockstep. A value
+    at which the block does not release is a row that says so.
+    """
+    values = friction_values(mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps)
+    output_format = resolve_format(output_format)
+    writer = Writer(output_format, functools.partial(print_table, "runout sweep-mu: H/L against µ", COLUMNS))
+    status = EXIT_OK
+    for item in read_cases(case):
+        if isinstance(item, CaseError):
+            click.echo(f"error: {item}", err=True)
+            status = EXIT_INVALID
+            continue
+        slopes = [dataclasses.replace(item.slope, friction=Coulomb(float(value))) for value in values]
+        for value, result in zip(values, solve(slopes, method, tol)):
+            if isinstance(result, Exception):
+                click.echo(f"error: {item.source}: document {item.document}: µ = {value:g}: {result}", err=True)
+                status = EXIT_INVALID
+                continue
+            writer.write(sweep_record(item, float(value), result))
+    writer.close()
+    raise SystemExit(status)
