@@ -176,7 +176,7 @@ def test_lanes_advance_independently():
             resist = mu[lanes] * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale))
             return np.sin(beta) - resist, resist * yp
 
-        return rhs, ()
+        return rhs, lambda y, yp: np.empty((0,) + np.shape(y))  # no monitors
 
     outcome = curvature.integrate(bind, np.zeros(2), np.zeros(2), track.length / scale)
     assert list(outcome.event) == [curvature.FOOT, curvature.STOP]

@@ -16,9 +16,9 @@ end a lane; maxima of monitored functions of the state are recorded on the way.
 The integrator also carries ``q' = d(y, y')`` by the trapezoidal rule in the same
 extrapolation, which gives the work dissipated by friction for the energy balance.
 
-The problem comes as ``bind(lanes) -> (rhs, monitors)``: for the lanes ``lanes``
-(indices), ``rhs(y, yp) -> (ypp, d)`` and monitors ``m(y, yp)`` whose maxima are
-wanted. Binding once per macro step gathers the lanes' parameters once, not at every
+The problem comes as ``bind(lanes) -> (rhs, observe)``: for the lanes ``lanes``
+(indices), ``rhs(y, yp) -> (ypp, d)`` and ``observe(y, yp)``, the monitored functions
+of the state whose maxima are wanted, stacked along a new first axis. Binding once per macro step gathers the lanes' parameters once, not at every
 base step. ``y`` may be 1-D (lanes) or 2-D (rows of substep runs × lanes).
 """
 
@@ -127,8 +127,8 @@ class Outcome:
     trajectories: tuple | None
 
 
-def _monitor_values_and_rates(monitors, y, yp, ypp, central=False):
-    """Each monitor ``m(y, y')`` at the states and its rate ``dm/dτ`` along the solution.
+def _monitor_values_and_rates(observe, y, yp, ypp, central=False):
+    """The monitors ``observe(y, y')`` at the states and their rates ``dm/dτ`` along the solution.
 
     The rate only decides whether a peak lies inside a step (its sign), so inside the
     loop a one-sided difference suffices and reuses the value. At a located event the
@@ -136,12 +136,11 @@ def _monitor_values_and_rates(monitors, y, yp, ypp, central=False):
     N/W) then has the rate exactly 0 that it has in truth. Shapes (monitors, lanes).
     """
     delta = 1e-7
-    values = np.array([monitor(y, yp) for monitor in monitors]).reshape(-1, y.size)
-    ahead = np.array([monitor(y + delta * yp, yp + delta * ypp) for monitor in monitors]).reshape(-1, y.size)
+    values = observe(y, yp)
+    ahead = observe(y + delta * yp, yp + delta * ypp)
     if not central:
         return values, (ahead - values) / delta
-    behind = np.array([monitor(y - delta * yp, yp - delta * ypp) for monitor in monitors]).reshape(-1, y.size)
-    return values, (ahead - behind) / (2.0 * delta)
+    return values, (ahead - observe(y - delta * yp, yp - delta * ypp)) / (2.0 * delta)
 
 
 def _hermite_root(g_start, g_end, rate_start, rate_end, step):
@@ -248,28 +247,25 @@ def _peak_values(bind, lanes, start, span, end):
     is evaluated once on an extrapolated step to that point: the peak value is
     insensitive to where it is, to second order.
     """
-    rhs, monitors = bind(lanes)
+    rhs, observe = bind(lanes)
     fractions = np.linspace(0.0, 1.0, PEAK_SAMPLES)
     y_fine, yp_fine = _quintic_hermite(start, end, rhs(end[0], end[1])[0], span, fractions)
     columns = np.arange(lanes.size)
     vertex_fraction = []
-    for monitor in monitors:
-        values = np.nan_to_num(monitor(y_fine, yp_fine), nan=-np.inf)
+    for values in np.nan_to_num(observe(y_fine, yp_fine), nan=-np.inf):
         best = np.clip(np.argmax(values, axis=0), 1, fractions.size - 2)
         left, middle, right = (values[best + shift, columns] for shift in (-1, 0, 1))
         curvature = left - 2.0 * middle + right
         offset = np.where(curvature < 0.0, 0.5 * (left - right) / np.where(curvature < 0.0, curvature, 1.0), 0.0)
         vertex_fraction.append(np.clip(fractions[best] + np.clip(offset, -1.0, 1.0) * fractions[1], 0.0, 1.0))
-    repeated = np.tile(np.arange(lanes.size), len(monitors))
-    rhs_repeated, _ = bind(lanes[repeated])
+    count = len(vertex_fraction)
+    repeated = np.tile(np.arange(lanes.size), count)
+    rhs_repeated, observe_repeated = bind(lanes[repeated])
     at_vertex, _, _ = extrapolated_step(
         rhs_repeated, *(part[repeated] for part in start), np.concatenate(vertex_fraction) * span[repeated]
     )
-    count = lanes.size
-    return [
-        monitor(at_vertex[0, index * count : (index + 1) * count], at_vertex[1, index * count : (index + 1) * count])
-        for index, monitor in enumerate(monitors)
-    ]
+    values = observe_repeated(at_vertex[0], at_vertex[1]).reshape(count, count, lanes.size)
+    return [values[index, index] for index in range(count)]  # monitor i at its own vertex
 
 
 def _foot(y_end):
@@ -297,10 +293,10 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
 
     Parameters
     ----------
-    bind : callable ``lanes -> (rhs, monitors)``
+    bind : callable ``lanes -> (rhs, observe)``
         The problem for the lanes ``lanes`` (indices): ``rhs(y, yp) -> (ypp, d)``,
-        acceleration and dissipation rate; ``monitors``, functions ``m(y, yp)`` of the
-        state whose maxima along the way are wanted.
+        acceleration and dissipation rate; ``observe(y, yp)``, the functions of the
+        state whose maxima along the way are wanted, stacked on a new first axis.
     y0, yp0 : array
         Initial position and speed (nondimensional); ``yp0 >= 0`` and, where
         ``yp0 == 0``, ``f(y0, 0) > 0``.
@@ -318,16 +314,16 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
     yp0 = np.broadcast_to(np.asarray(yp0, dtype=float), y0.shape).copy()
     y_end = np.broadcast_to(np.asarray(y_end, dtype=float), y0.shape)
     lanes = np.arange(count)
-    rhs, monitors = bind(lanes)
+    rhs, observe = bind(lanes)
     event = np.zeros(count, dtype=int)
     final = np.full((4, count), np.nan)  # tau, y, yp, q at the end
-    peaks = [np.nan_to_num(monitor(y0, yp0), nan=-np.inf) for monitor in monitors]
+    peaks = list(np.nan_to_num(observe(y0, yp0), nan=-np.inf))
     steps = np.zeros(count, dtype=int)
     trajectories = tuple(Trajectory() for _ in range(count)) if record else None
 
     tau, y, yp, q = np.zeros(count), y0.copy(), yp0.copy(), np.zeros(count)
     ypp, d = rhs(y, yp)
-    _, rates = _monitor_values_and_rates(monitors, y, yp, ypp)
+    _, rates = _monitor_values_and_rates(observe, y, yp, ypp)
     step = np.full(count, settings.initial_step)
     if record:
         for lane in lanes:
@@ -342,7 +338,7 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
     lanes, tau, y, yp, ypp, q, d, step, rates = (a[..., keep] for a in (lanes, tau, y, yp, ypp, q, d, step, rates))
 
     while lanes.size:
-        rhs, monitors = bind(lanes)
+        rhs, observe = bind(lanes)
         best, error, ok = extrapolated_step(rhs, y, yp, ypp, q, d, step)
         steps[lanes] += 1
         ratio = error / settings.tolerance
@@ -360,13 +356,13 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
         moving = accept & (kind == 0)
         if moving.any():
             ypp_new, d_new = rhs(best[0], best[1])
-            values, end_rates = _monitor_values_and_rates(monitors, best[0], best[1], ypp_new)
+            values, end_rates = _monitor_values_and_rates(observe, best[0], best[1], ypp_new)
             turned = moving & _turning(rates, end_rates)
             if turned.any():
                 turns.append(
                     (lanes[turned], [part[turned] for part in (y, yp, ypp, q, d)], step[turned], best[:, turned])
                 )
-            for index in range(len(monitors)):
+            for index in range(len(peaks)):
                 peaks[index][lanes[moving]] = np.fmax(peaks[index][lanes[moving]], values[index, moving])
             if record:
                 for lane, *values in zip(lanes[moving], (tau + step)[moving], *best[:, moving]):
@@ -389,7 +385,7 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
         if not found:
             continue
         chosen, start, step, tau, start_rates, best = _gather(found)
-        bound, monitors = bind(chosen)
+        bound, observe = bind(chosen)
         g = event_functions[code]
         ends = (g(np.stack((start[0], start[1], start[3])), bound, chosen), g(best, bound, chosen))
         root, at_event = _locate(bind, chosen, start, step, g, ends)
@@ -400,8 +396,8 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
         event[chosen] = code
         final[:, chosen] = np.vstack((tau + root, at_event))
         ypp_event = bound(at_event[0], at_event[1])[0]
-        values, end_rates = _monitor_values_and_rates(monitors, at_event[0], at_event[1], ypp_event, central=True)
-        for index in range(len(monitors)):
+        values, end_rates = _monitor_values_and_rates(observe, at_event[0], at_event[1], ypp_event, central=True)
+        for index in range(len(peaks)):
             peaks[index][chosen] = np.fmax(peaks[index][chosen], values[index])
         if record:
             for lane, *node in zip(chosen, tau + root, *at_event):
@@ -409,7 +405,7 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
         turned = _turning(start_rates, end_rates)
         if turned.any():
             turns.append((chosen[turned], [part[turned] for part in start], root[turned], at_event[:, turned]))
-    if turns and monitors:
+    if turns and peaks:
         chosen, start, span, end = _gather(turns)
         for index, values in enumerate(_peak_values(bind, chosen, start, span, end)):
             np.fmax.at(peaks[index], chosen, values)

@@ -49,18 +49,23 @@ class Coulomb:
 
 @dataclass(frozen=True)
 class CoulombLanes:
-    """Coulomb friction for many lanes at once: ``µ`` per lane."""
+    """Coulomb friction for many lanes at once, in the integrator's nondimensional form.
+
+    ``resistance(n, u)`` is ``T / W`` from ``n = N / W`` and ``u = v / √(g ℓ)``; Coulomb
+    friction is ``µ n``. A law with drag (Voellmy: ``+ u² ℓ / ξ``) would keep ``ℓ``
+    per lane, which is why :meth:`of` takes the length scales.
+    """
 
     mu: np.ndarray
 
     @classmethod
-    def of(cls, laws) -> CoulombLanes:
+    def of(cls, laws, length_scales) -> CoulombLanes:
         return cls(np.array([law.mu for law in laws], dtype=float))
 
     def take(self, lanes) -> CoulombLanes:
         """The lanes ``lanes`` (indices) only."""
         return CoulombLanes(self.mu[lanes])
 
-    def deceleration(self, normal_acceleration, speed):
-        """Friction force per unit mass [m/s²], lane by lane."""
-        return self.mu * normal_acceleration
+    def resistance(self, normal_over_weight, speed):
+        """Friction force over weight, ``T / W = µ N / W`` (3.10), lane by lane."""
+        return self.mu * normal_over_weight

@@ -228,36 +228,34 @@ def simulate_curvature_lanes(slopes, settings: Settings = Settings(), record: bo
     moving = [slope for slope in slopes if slope.released]
     if not moving:
         return results, None
-    geometry = SpiralLanes.of([slope.track for slope in moving])
-    friction = CoulombLanes.of([slope.friction for slope in moving])
-    gravity = np.array([slope.gravity for slope in moving])
     scale = np.array([slope.track.length_scale for slope in moving])
+    gravity = np.array([slope.gravity for slope in moving])
+    geometry = SpiralLanes.of([slope.track for slope in moving], scale)
+    friction = CoulombLanes.of([slope.friction for slope in moving], scale)
     speed_scale = np.sqrt(gravity * scale)
 
     def bind(lanes):
-        """The equations of motion and the monitors of the lanes ``lanes``, nondimensional."""
-        ell, g, speed_unit = scale[lanes], gravity[lanes], speed_scale[lanes]
+        """The equations of motion and the monitors of the lanes ``lanes``, nondimensional.
+
+        ``y'' = sin β − T/W`` with ``T/W`` from ``N/W = cos β + y'² κℓ``; ``d = (T/W) y'``
+        is the rate of dissipation.
+        """
         track, law = geometry.take(lanes), friction.take(lanes)
 
-        def normal_over_weight(y, yp):
-            s = y * ell
-            return np.cos(track.slope(s)) + yp * yp * ell * track.curvature(s)
-
         def rhs(y, yp):
-            s = y * ell
-            slope_angle = track.slope(s)
-            normal = np.cos(slope_angle) + yp * yp * ell * track.curvature(s)  # N/W
-            resist = law.deceleration(g * normal, yp * speed_unit) / g
+            slope_angle = track.slope(y)
+            normal = np.cos(slope_angle) + yp * yp * track.curvature(y)  # N/W
+            resist = law.resistance(normal, yp)
             return np.sin(slope_angle) - resist, resist * yp
 
-        def speed(y, yp):
-            return yp
-
-        def amplification(y, yp):
+        def observe(y, yp):
+            """Speed, N/(W cos β) and N/W, whose maxima are wanted."""
+            cos_slope = np.cos(track.slope(y))
+            normal = cos_slope + yp * yp * track.curvature(y)
             with np.errstate(divide="ignore", invalid="ignore"):
-                return normal_over_weight(y, yp) / np.cos(track.slope(y * ell))
+                return np.stack((yp, normal / cos_slope, normal))
 
-        return rhs, (speed, amplification, normal_over_weight)
+        return rhs, observe
 
     outcome = integrate(
         bind,

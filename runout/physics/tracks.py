@@ -134,21 +134,23 @@ class PlaneTrack:
 
 @dataclass(frozen=True)
 class SpiralLanes:
-    """Many tracks of the log-spiral family at once, one per lane, in arc length from the release.
+    """Many tracks of the log-spiral family at once, one per lane, in nondimensional form.
 
-    ``β(s) = β0 − log(1 + k s / R_c0) / k`` and ``κ(s) = 1 / (R_c0 + k s)`` (3.4)–(3.5);
-    a plane is the limit ``R_c0 → ∞``. This is what the lockstep integrator sees; a
-    surveyed profile of another shape would bring its own lanes class.
+    Position ``y = s / ℓ`` along the track from the release, ``ℓ`` the lane's length
+    scale: ``β(y) = β0 − log(1 + k y / r0) / k`` and ``κ ℓ = 1 / (r0 + k y)`` with
+    ``r0 = R_c0 / ℓ`` (3.4)–(3.5); a plane is the limit ``r0 → ∞``. This is what the
+    lockstep integrator sees; a surveyed profile of another shape would bring its own
+    lanes class.
     """
 
     release_slope: np.ndarray
-    release_radius: np.ndarray
+    release_radius: np.ndarray  #: r0 = R_c0 / ℓ
     k: np.ndarray
 
     @classmethod
-    def of(cls, tracks) -> SpiralLanes:
+    def of(cls, tracks, length_scales) -> SpiralLanes:
         columns = np.array([track.arc_spiral() for track in tracks], dtype=float).reshape(-1, 3)
-        return cls(columns[:, 0].copy(), columns[:, 1].copy(), columns[:, 2].copy())
+        return cls(columns[:, 0].copy(), columns[:, 1] / np.asarray(length_scales, dtype=float), columns[:, 2].copy())
 
     @cached_property
     def _k_log(self) -> np.ndarray:
@@ -159,9 +161,11 @@ class SpiralLanes:
         """The lanes ``lanes`` (indices) only."""
         return SpiralLanes(self.release_slope[lanes], self.release_radius[lanes], self.k[lanes])
 
-    def slope(self, s):
+    def slope(self, y):
+        """Slope [rad] at ``y = s / ℓ``."""
         k = self._k_log
-        return self.release_slope - np.log1p(k * (s / self.release_radius)) / k
+        return self.release_slope - np.log1p(k * (y / self.release_radius)) / k
 
-    def curvature(self, s):
-        return 1.0 / (self.release_radius + self.k * s)
+    def curvature(self, y):
+        """Nondimensional curvature ``κ ℓ`` at ``y = s / ℓ``."""
+        return 1.0 / (self.release_radius + self.k * y)
