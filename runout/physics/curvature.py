@@ -18,8 +18,9 @@ extrapolation, which gives the work dissipated by friction for the energy balanc
 
 The problem comes as ``bind(lanes) -> (rhs, observe)``: for the lanes ``lanes``
 (indices), ``rhs(y, yp) -> (ypp, d)`` and ``observe(y, yp)``, the monitored functions
-of the state whose maxima are wanted, stacked along a new first axis. Binding once per macro step gathers the lanes' parameters once, not at every
-base step. ``y`` may be 1-D (lanes) or 2-D (rows of substep runs × lanes).
+of the state whose maxima are wanted, stacked along a new first axis. Binding once
+per macro step gathers the lanes' parameters once, not at every base step. ``y`` may
+be 1-D (lanes) or 2-D (rows of substep runs × lanes).
 """
 
 from __future__ import annotations
