@@ -4,14 +4,19 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: run test lint format bench clean
+.PHONY: run test lint format bench bytecode clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $(STAMP)
 
-run: $(STAMP)
+# byte-compile the package: startup matters to shell loops, even where
+# PYTHONDONTWRITEBYTECODE keeps Python from caching what it compiles
+bytecode: $(STAMP)
+	$(BIN)/python -m compileall -q runout
+
+run: bytecode
 	$(BIN)/runout simulate cases/*.yaml --format table
 
 test: $(STAMP)

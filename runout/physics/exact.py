@@ -17,6 +17,7 @@ Time follows from ``t = ∫ dθ / √u``.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -27,9 +28,13 @@ from .roots import bracketed_maximum, bracketed_root
 from .runout import Runout, Slope, at_rest, finish
 from .tracks import PlaneTrack, SpiralTrack
 
-#: Gauss–Legendre nodes on [0, 1] for the travel-time quadrature.
-_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(160)
-_NODES, _WEIGHTS = 0.5 * (_NODES + 1.0), 0.5 * _WEIGHTS
+
+
+@functools.cache
+def _gauss_legendre():
+    """160 Gauss–Legendre nodes and weights on [0, 1] for the travel-time quadrature."""
+    nodes, weights = np.polynomial.legendre.leggauss(160)
+    return 0.5 * (nodes + 1.0), 0.5 * weights
 
 
 @dataclass(frozen=True)
@@ -112,9 +117,10 @@ class SpiralFirstIntegral:
         ``ψ = ψ_end (3σ² − 2σ³)`` removes the inverse-square-root singularities of a
         start from rest and of a stop; Gauss–Legendre in ``σ`` does the rest.
         """
-        psi = psi_end * _NODES * _NODES * (3.0 - 2.0 * _NODES)
-        jacobian = 6.0 * psi_end * _NODES * (1.0 - _NODES)
-        return float(np.sum(_WEIGHTS * jacobian / np.sqrt(self.u(psi))))
+        nodes, weights = _gauss_legendre()
+        psi = psi_end * nodes * nodes * (3.0 - 2.0 * nodes)
+        jacobian = 6.0 * psi_end * nodes * (1.0 - nodes)
+        return float(np.sum(weights * jacobian / np.sqrt(self.u(psi))))
 
 
 def _grid(psi_end: float) -> np.ndarray:
