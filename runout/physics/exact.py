@@ -29,7 +29,6 @@ from .runout import Runout, Slope, at_rest, finish
 from .tracks import PlaneTrack, SpiralTrack
 
 
-
 @functools.cache
 def _gauss_legendre():
     """160 Gauss–Legendre nodes and weights on [0, 1] for the travel-time quadrature."""
