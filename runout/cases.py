@@ -246,6 +246,35 @@ def _friction(document: dict) -> Coulomb:
     return Coulomb(math.tan(math.radians(phi)))
 
 
+#: Lengths the model is computed for [m]: radii of curvature and the curved part.
+SMALLEST_LENGTH, LARGEST_LENGTH = 1e-6, 1e9
+#: How much a tightening spiral (k < 0) may shrink between release and foot; beyond it
+#: arc length and polar angle lose their digits near the foot.
+LARGEST_TIGHTENING = 1e8
+
+
+def _check_spiral_scale(track: SpiralTrack, kind: str) -> None:
+    """Refuse spirals whose size at the release or the foot is no slope (|k| large, a off)."""
+    spiral = track.spiral
+    at_release = track.release_radius_of_curvature
+    at_foot = float(spiral.curvature_radius(spiral.foot_theta))
+    sizes = {"radius of curvature at the release": at_release, "radius of curvature at the foot": at_foot}
+    sizes["length of the curved part"] = track.length
+    for label, value in sizes.items():
+        if not SMALLEST_LENGTH <= value <= LARGEST_LENGTH:
+            raise _Invalid(
+                f"track.{kind}",
+                f"the {label} is {value:.3g} m; allowed {SMALLEST_LENGTH:g} to {LARGEST_LENGTH:g} m"
+                " (with |k| large the radius a e^{kθ} at the release is far from a: choose a for the slope's size)",
+            )
+    if at_release / at_foot > LARGEST_TIGHTENING:
+        raise _Invalid(
+            f"track.{kind}",
+            f"the spiral tightens by a factor {at_release / at_foot:.3g} between release and foot"
+            f" (k = {spiral.k:g}); at most {LARGEST_TIGHTENING:g} is allowed",
+        )
+
+
 def build_case(document, source: str, index: int, default_name: str) -> Case:
     """Validate one YAML document; raises :class:`CaseError`."""
     try:
@@ -267,6 +296,8 @@ def build_case(document, source: str, index: int, default_name: str) -> Case:
         if "sphere_radius" in document:
             sphere_radius = _number(document, "sphere_radius", "", **_POSITIVE)
         track = plane if spiral is None else SpiralTrack(spiral, theta)
+        if spiral is not None:
+            _check_spiral_scale(track, kind)
         return Case(str(name), source, index, kind, Slope(track, friction, gravity, speed), sphere_radius)
     except _Invalid as error:
         raise CaseError(source, index, error.key, error.message) from None

@@ -16,6 +16,7 @@ COMMANDS = {
     "simulate": "runout.cli.simulate:simulate",
     "sweep-mu": "runout.cli.sweep:sweep_mu",
     "fit-spiral": "runout.cli.fit:fit_spiral",
+    "validate": "runout.cli.validate:validate",
 }
 
 
@@ -31,12 +32,29 @@ class LazyGroup(click.Group):
         module, attribute = COMMANDS[name].split(":")
         return getattr(importlib.import_module(module), attribute)
 
+    def invoke(self, ctx):
+        """No Python traceback for the user: an unexpected error is one line (``--debug`` shows it)."""
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort):
+            raise
+        except Exception as error:
+            if ctx.params.get("debug"):
+                raise
+            click.echo(
+                f"error: internal error ({type(error).__name__}: {error}); rerun with --debug and report it", err=True
+            )
+            ctx.exit(1)
+
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="runout")
-def main():
+@click.option("--debug", is_flag=True, help="Show Python tracebacks of internal errors.")
+@click.pass_context
+def main(ctx, debug):
     """Run-out of rock falls and landslides: Vardoulakis' sliding block (LARAM 2008).
 
     A lumped mass slides with Coulomb friction down a log-spiral (or planar) track
     onto a horizontal flat; the normal force is amplified by the track's curvature.
     """
+    ctx.obj = {"debug": debug}

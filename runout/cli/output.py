@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -106,3 +107,21 @@ def print_table(title: str, columns, records) -> None:
     if not console.is_terminal:  # a pipe or a file: do not squeeze the table to 80 columns
         console = Console(width=240)
     console.print(table)
+
+
+@contextlib.contextmanager
+def progress(description: str, total: int | None = None):
+    """A rich progress bar on standard error when it is a terminal; yields ``advance(n)``.
+
+    Nothing is written when standard error is a pipe or a file, so machine-readable
+    output and logs stay clean.
+    """
+    if not sys.stderr.isatty():
+        yield lambda count=1: None
+        return
+    from rich.console import Console
+    from rich.progress import Progress
+
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(description, total=total)
+        yield lambda count=1: bar.advance(task, count)

@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import functools
-import glob
-import os
 
 import click
 
-from ..cases import CaseError, read_cases
 from ..physics.curvature import Settings
 from ..physics.exact import simulate_exact
 from ..physics.runout import simulate_curvature_lanes
-from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, resolve_format
+from .inputs import report_error, valid_cases
+from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format
 from .records import runout_record
 
 #: Valid cases integrated together in lockstep before their results are written.
@@ -35,15 +33,6 @@ COLUMNS = [
 ]
 
 
-def expand(paths) -> list[str]:
-    """Paths in order; a pattern the shell left alone (quoted) is expanded here."""
-    expanded = []
-    for path in paths:
-        matches = sorted(glob.glob(path)) if path != "-" and not os.path.exists(path) and glob.has_magic(path) else []
-        expanded.extend(matches or [path])
-    return expanded
-
-
 def method_options(command):
     """``--method`` and ``--tol``, shared by the commands that run the model."""
     command = click.option(
@@ -62,6 +51,10 @@ def method_options(command):
     )(command)
 
 
+class InternalError(Exception):
+    """A case that broke the program rather than the other way round."""
+
+
 def solve(slopes, method: str, tolerance: float) -> list:
     """Results of many problems, in order; an exception stands in for a problem that failed."""
     if method == "curvature":
@@ -76,6 +69,23 @@ def solve(slopes, method: str, tolerance: float) -> list:
     return results
 
 
+def solve_isolated(slopes, method: str, tolerance: float, debug: bool) -> list:
+    """:func:`solve`, and if a batch breaks unexpectedly, each problem alone.
+
+    So a case that trips a bug costs only its own result; ``--debug`` lets it raise.
+    """
+    try:
+        return solve(slopes, method, tolerance)
+    except Exception as error:
+        if debug:
+            raise
+        if len(slopes) == 1:
+            return [
+                InternalError(f"internal error ({type(error).__name__}: {error}); rerun with --debug and report it")
+            ]
+        return [result for slope in slopes for result in solve_isolated([slope], method, tolerance, debug)]
+
+
 def regime_path(record: dict) -> str:
     """``rolling+sliding → rolling`` when the mass passes the transition slope."""
     if record["transition"] is not None and record["regime"] == "rolling+sliding":
@@ -87,7 +97,8 @@ def regime_path(record: dict) -> str:
 @click.argument("cases", nargs=-1, required=True)
 @output_options
 @method_options
-def simulate(cases, output_format, method, tol):
+@click.pass_obj
+def simulate(options, cases, output_format, method, tol):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
     Each file may hold several cases separated by '---'. Invalid cases are reported on
@@ -100,28 +111,29 @@ def simulate(cases, output_format, method, tol):
     status = EXIT_OK
     pending = []
 
-    def flush():
+    def invalid(error):
         nonlocal status
-        for case, result in zip(pending, solve([case.slope for case in pending], method, tol)):
+        report_error(error)
+        status = EXIT_INVALID
+
+    def flush(advance):
+        slopes = [case.slope for case in pending]
+        for case, result in zip(pending, solve_isolated(slopes, method, tol, options["debug"])):
             if isinstance(result, Exception):
-                click.echo(f"error: {case.source}: document {case.document}: {result}", err=True)
-                status = EXIT_INVALID
+                invalid(f"{case.source}: document {case.document}: {result}")
                 continue
             record = runout_record(case, result)
             if output_format == "table":
                 record["regime_path"] = regime_path(record)
             writer.write(record)
+        advance(len(pending))
         pending.clear()
 
-    for path in expand(cases):
-        for item in read_cases(path):
-            if isinstance(item, CaseError):
-                click.echo(f"error: {item}", err=True)
-                status = EXIT_INVALID
-                continue
-            pending.append(item)
+    with progress("simulating") as advance:
+        for case in valid_cases(cases, invalid):
+            pending.append(case)
             if len(pending) >= BATCH:
-                flush()
-    flush()
+                flush(advance)
+        flush(advance)
     writer.close()
     raise SystemExit(status)

@@ -9,11 +9,11 @@ import math
 import click
 import numpy as np
 
-from ..cases import CaseError, read_cases
 from ..physics.friction import Coulomb
-from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, resolve_format
+from .inputs import report_error, valid_cases
+from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format
 from .records import motion
-from .simulate import method_options, solve
+from .simulate import BATCH, method_options, solve_isolated
 
 COLUMNS = [
     ("case", "name", None),
@@ -100,29 +100,35 @@ def sweep_record(case, mu: float, result) -> dict:
 @click.option("--steps", type=click.IntRange(1, 1_000_000), default=20, show_default=True, help="Values in a range.")
 @output_options
 @method_options
-def sweep_mu(case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps, output_format, method, tol):
+@click.pass_obj
+def sweep_mu(options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps, output_format, method, tol):
     """H/L, L, H, v_foot and peak amplification against µ for the case in CASE.
 
     The lecture's Figure 6-1: H/L ≈ µ (Heim) at low friction, growing faster than µ at high
     friction where the curvature of the track amplifies the normal force. The friction of
-    the case file is replaced by each value; all values run together in lockstep. A value
+    the case file is replaced by each value; the values run together in lockstep. A value
     at which the block does not release is a row that says so.
     """
     values = friction_values(mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps)
     output_format = resolve_format(output_format)
     writer = Writer(output_format, functools.partial(print_table, "runout sweep-mu: H/L against µ", COLUMNS))
     status = EXIT_OK
-    for item in read_cases(case):
-        if isinstance(item, CaseError):
-            click.echo(f"error: {item}", err=True)
-            status = EXIT_INVALID
-            continue
-        slopes = [dataclasses.replace(item.slope, friction=Coulomb(float(value))) for value in values]
-        for value, result in zip(values, solve(slopes, method, tol)):
-            if isinstance(result, Exception):
-                click.echo(f"error: {item.source}: document {item.document}: µ = {value:g}: {result}", err=True)
-                status = EXIT_INVALID
-                continue
-            writer.write(sweep_record(item, float(value), result))
+
+    def invalid(error):
+        nonlocal status
+        report_error(error)
+        status = EXIT_INVALID
+
+    for item in valid_cases([case], invalid):
+        with progress(f"sweeping {item.name}", total=len(values)) as advance:
+            for start in range(0, len(values), 4 * BATCH):
+                chunk = values[start : start + 4 * BATCH]
+                slopes = [dataclasses.replace(item.slope, friction=Coulomb(float(value))) for value in chunk]
+                for value, result in zip(chunk, solve_isolated(slopes, method, tol, options["debug"])):
+                    if isinstance(result, Exception):
+                        invalid(f"{item.source}: document {item.document}: µ = {value:g}: {result}")
+                        continue
+                    writer.write(sweep_record(item, float(value), result))
+                advance(len(chunk))
     writer.close()
     raise SystemExit(status)

@@ -403,7 +403,7 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
         if record:
             for lane, *node in zip(chosen, tau + root, *at_event):
                 trajectories[lane].append(*node)
-        turned = _turning(start_rates, end_rates)
+        turned = _turning(start_rates, end_rates) & (root > 0.0)  # an event at the step's start has no inside
         if turned.any():
             turns.append((chosen[turned], [part[turned] for part in start], root[turned], at_event[:, turned]))
     if turns and peaks:
