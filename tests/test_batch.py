@@ -85,7 +85,8 @@ EXTREMES = [
     "track: {spiral: {a: 1.0e-130, k: 50}}\nrelease: {slope_deg: 30}\nfriction: {mu: 0.05}\n",
     "track: {spiral: {a: 1.0e+40, k: -50}}\nrelease: {slope_deg: 10}\nfriction: {mu: 0.05}\n",
     "track: {spiral: {a: 1.0e+120, k: -50}}\nrelease: {slope_deg: 60}\nfriction: {mu: 0.2}\n",
-    "track: {survey: {p1: {x: 0, z: 1.0e-3, slope_deg: 89.999}, p2: {x: 1.0e-3, z: 0, slope_deg: 0}}}\nfriction: {mu: 0.1}\n",
+    "track: {survey: {p1: {x: 0, z: 1.0e-3, slope_deg: 89.999}, p2: {x: 1.0e-3, z: 0, slope_deg: 0}}}\n"
+    "friction: {mu: 0.1}\n",
 ]  # fmt: skip
 
 
