@@ -1,4 +1,4 @@
-"""Benchmarks (`make bench`): a single case and a µ sweep, with named alternatives in the same run.
+"""Benchmarks (`make bench`): one case, a µ sweep, a 10,000-case batch and startup, with alternatives.
 
 Prints medians over repeated runs and ratios; the machines are shared and noisy, so no
 threshold is asserted here.
@@ -7,8 +7,11 @@ threshold is asserted here.
 from __future__ import annotations
 
 import math
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -98,6 +101,7 @@ def main():
                         worst = max(worst, abs(value - reference) / abs(reference))
     print(f"worst relative difference over k ∈ [-1, 2], β0 ∈ [10°, 90°], µ ∈ [0, 1]: {worst:.1e}")
     sweep_benchmark()
+    batch_benchmark()
 
 
 def sweep_benchmark(values=1000):
@@ -116,6 +120,52 @@ def sweep_benchmark(values=1000):
     results, _ = simulate_curvature_lanes(slopes)
     worst = max(abs(r.H_over_L - e.H_over_L) / e.H_over_L for r, e in zip(results, map(simulate_exact, slopes)))
     print(f"worst relative difference of H/L from the exact first integral: {worst:.1e}")
+
+
+
+def many_cases(count: int) -> str:
+    """A multi-document file of varied cases: spirals, circles and planes, all µ regimes."""
+    rng = np.random.default_rng(2008)
+    documents = []
+    for index in range(count):
+        kind = ("spiral", "circle", "plane")[index % 3]
+        mu = float(rng.uniform(0.0, 0.9))
+        if kind == "plane":
+            track = f"plane: {{slope_deg: {rng.uniform(10, 80):.3f}, height: {rng.uniform(10, 1000):.1f}}}"
+            release = ""
+        else:
+            shape = f"spiral: {{a: {rng.uniform(50, 500):.1f}, k: {rng.uniform(-1, 2):.3f}}}"
+            track = shape if kind == "spiral" else f"circle: {{radius: {rng.uniform(10, 1000):.1f}}}"
+            release = f"release: {{slope_deg: {rng.uniform(10, 90):.3f}, v0: {rng.uniform(0, 5):.2f}}}\n"
+        documents.append(f"name: case {index}\ntrack: {{{track}}}\n{release}friction: {{mu: {mu:.4f}}}\n")
+    return "---\n".join(documents)
+
+
+def command_seconds(arguments, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run(arguments, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def batch_benchmark(count=10_000):
+    """issue 5: 10,000 cases of one file through `simulate --format jsonl`, and startup."""
+    runout = str(Path(sys.executable).with_name("runout"))
+    with tempfile.TemporaryDirectory() as folder:
+        path = os.path.join(folder, "many.yaml")
+        Path(path).write_text(many_cases(count))
+        seconds = command_seconds([runout, "simulate", path, "--format", "jsonl"], repeats=3)
+    print(f"\n{count} cases in one multi-document file, simulate --format jsonl (median of 3)")
+    print(f"wall time {seconds:.2f} s, {seconds / count * 1e3:.2f} ms per case (target: under 10 s)")
+
+    case = str(Path(__file__).resolve().parent.parent / "cases" / "example2-frictional-spiral.yaml")
+    baseline = command_seconds([sys.executable, "-c", "import numpy, yaml, click"], repeats=15)
+    one = command_seconds([runout, "simulate", case, "--format", "jsonl"], repeats=15)
+    print("\nStartup of one call on one case (median of 15)")
+    print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
+    print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {one / baseline:.2f} (target: at most 1.5)")
 
 
 if __name__ == "__main__":
