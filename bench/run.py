@@ -122,7 +122,6 @@ def sweep_benchmark(values=1000):
     print(f"worst relative difference of H/L from the exact first integral: {worst:.1e}")
 
 
-
 def many_cases(count: int) -> str:
     """A multi-document file of varied cases: spirals, circles and planes, all µ regimes."""
     rng = np.random.default_rng(2008)
@@ -165,7 +164,9 @@ def batch_benchmark(count=10_000):
     one = command_seconds([runout, "simulate", case, "--format", "jsonl"], repeats=15)
     print("\nStartup of one call on one case (median of 15)")
     print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
-    print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {one / baseline:.2f} (target: at most 1.5)")
+    print(
+        f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {one / baseline:.2f} (target: at most 1.5)"
+    )
 
 
 if __name__ == "__main__":
