@@ -164,9 +164,8 @@ def batch_benchmark(count=10_000):
     one = command_seconds([runout, "simulate", case, "--format", "jsonl"], repeats=15)
     print("\nStartup of one call on one case (median of 15)")
     print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
-    print(
-        f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {one / baseline:.2f} (target: at most 1.5)"
-    )
+    ratio = one / baseline
+    print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {ratio:.2f} (target: at most 1.5)")
 
 
 if __name__ == "__main__":
