@@ -128,3 +128,13 @@ def progress(description: str, total: int | None = None):
     with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
         task = bar.add_task(description, total=total)
         yield lambda count=1: bar.advance(task, count)
+
+
+def write_series(path, history) -> None:
+    """A time history as CSV: t, s, x, z, slope_deg, v, a_t, N_over_W in SI units."""
+    import numpy as np
+
+    columns = [history.t, history.s, history.x, history.z, np.degrees(history.slope), history.v]
+    table = np.column_stack(columns + [history.a_t, history.N_over_W])
+    header = "t,s,x,z,slope_deg,v,a_t,N_over_W"
+    np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.12g")

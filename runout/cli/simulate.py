@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import click
 
 from ..physics.curvature import Settings
 from ..physics.exact import simulate_exact
+from ..physics.history import time_history
 from ..physics.runout import simulate_curvature_lanes
 from .inputs import report_error, valid_cases
-from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format
+from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format, write_series
 from .records import runout_record
 
 #: Valid cases integrated together in lockstep before their results are written.
@@ -93,23 +95,75 @@ def regime_path(record: dict) -> str:
     return record["regime"]
 
 
+def history_of(slope, dt, rows, tolerance):
+    """Result and time history of one case by the method of curvature."""
+    return time_history(slope, dt, rows, Settings(tolerance=tolerance))
+
+
+def plot_option(command):
+    """``--plot FILE``, shared by the commands that draw."""
+    return click.option(
+        "--plot",
+        "plot_path",
+        type=click.Path(dir_okay=False),
+        help="Draw figures into FILE (.png, .svg or .pdf; several cases: FILE-1.png, … or PDF pages).",
+    )(command)
+
+
+def check_plot_path(plot_path: str | None) -> None:
+    """Fail before computing: a wrong extension, or no matplotlib."""
+    if plot_path is None:
+        return
+    from ..plots import FORMATS, PlotUnavailable, require_matplotlib
+
+    if Path(plot_path).suffix.lower() not in FORMATS:
+        raise click.BadParameter(f"must end in {', '.join(FORMATS)}", param_hint="--plot")
+    try:
+        require_matplotlib()
+    except PlotUnavailable as error:
+        raise click.ClickException(str(error)) from None
+
+
+def save_plots(figures, plot_path: str) -> None:
+    from ..plots import save_figures
+
+    for path in save_figures(figures, plot_path):
+        click.echo(f"wrote {path}", err=True)
+
+
 @click.command()
 @click.argument("cases", nargs=-1, required=True)
 @output_options
 @method_options
+@plot_option
+@click.option(
+    "--series",
+    "series_path",
+    type=click.Path(dir_okay=False),
+    help="Write the time history to FILE.csv (t, s, x, z, slope_deg, v, a_t, N_over_W; several cases: FILE-1.csv, …).",
+)
+@click.option(
+    "--dt",
+    type=click.FloatRange(min=0.0, min_open=True),
+    help="Series and plots every DT seconds [default: every step].",
+)
 @click.pass_obj
-def simulate(options, cases, output_format, method, tol):
+def simulate(options, cases, output_format, method, tol, plot_path, series_path, dt):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
     Each file may hold several cases separated by '---'. Invalid cases are reported on
     standard error with file, document and key; the others are still computed.
     Exit status: 0 all cases ran, 1 some case was invalid, 2 usage error.
+
+    --plot and --series come from the method of curvature (time stepping) whatever
+    --method says; the flat run-out is in closed form.
     """
+    check_plot_path(plot_path)
     output_format = resolve_format(output_format)
     table = functools.partial(print_table, "runout: sliding block (Vardoulakis 2008)", COLUMNS)
     writer = Writer(output_format, table)
     status = EXIT_OK
-    pending = []
+    pending, histories = [], []
 
     def invalid(error):
         nonlocal status
@@ -126,6 +180,8 @@ def simulate(options, cases, output_format, method, tol):
             if output_format == "table":
                 record["regime_path"] = regime_path(record)
             writer.write(record)
+            if plot_path or series_path:
+                histories.append((case, *history_of(case.slope, dt, None, tol)))
         advance(len(pending))
         pending.clear()
 
@@ -136,4 +192,20 @@ def simulate(options, cases, output_format, method, tol):
                 flush(advance)
         flush(advance)
     writer.close()
+    if series_path:
+        from ..plots import numbered
+
+        for index, (_, _, history) in enumerate(histories):
+            path = numbered(Path(series_path), index, len(histories))
+            write_series(path, history)
+            click.echo(f"wrote {path}", err=True)
+    if plot_path and histories:
+        from ..plots import PLOT_ROWS, history_figure
+
+        figures = []
+        for case, result, history in histories:
+            if dt is None:  # smooth curves: resample rather than draw the accepted steps
+                result, history = history_of(case.slope, None, PLOT_ROWS, tol)
+            figures.append(history_figure(case.name, result, history))
+        save_plots(figures, plot_path)
     raise SystemExit(status)

@@ -13,7 +13,7 @@ from ..physics.friction import Coulomb
 from .inputs import report_error, valid_cases
 from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format
 from .records import motion
-from .simulate import BATCH, method_options, solve_isolated
+from .simulate import BATCH, check_plot_path, method_options, plot_option, save_plots, solve_isolated
 
 COLUMNS = [
     ("case", "name", None),
@@ -100,8 +100,11 @@ def sweep_record(case, mu: float, result) -> dict:
 @click.option("--steps", type=click.IntRange(1, 1_000_000), default=20, show_default=True, help="Values in a range.")
 @output_options
 @method_options
+@plot_option
 @click.pass_obj
-def sweep_mu(options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps, output_format, method, tol):
+def sweep_mu(
+    options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps, output_format, method, tol, plot_path
+):
     """H/L, L, H, v_foot and peak amplification against µ for the case in CASE.
 
     The lecture's Figure 6-1: H/L ≈ µ (Heim) at low friction, growing faster than µ at high
@@ -110,6 +113,7 @@ def sweep_mu(options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_ma
     at which the block does not release is a row that says so.
     """
     values = friction_values(mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps)
+    check_plot_path(plot_path)
     output_format = resolve_format(output_format)
     writer = Writer(output_format, functools.partial(print_table, "runout sweep-mu: H/L against µ", COLUMNS))
     status = EXIT_OK
@@ -119,7 +123,9 @@ def sweep_mu(options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_ma
         report_error(error)
         status = EXIT_INVALID
 
+    figures = []
     for item in valid_cases([case], invalid):
+        rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
             for start in range(0, len(values), 4 * BATCH):
                 chunk = values[start : start + 4 * BATCH]
@@ -128,7 +134,14 @@ def sweep_mu(options, case, mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_ma
                     if isinstance(result, Exception):
                         invalid(f"{item.source}: document {item.document}: µ = {value:g}: {result}")
                         continue
-                    writer.write(sweep_record(item, float(value), result))
+                    rows.append(sweep_record(item, float(value), result))
+                    writer.write(rows[-1])
                 advance(len(chunk))
+        if plot_path:
+            from ..plots import sweep_figure
+
+            figures.append(sweep_figure(item.name, rows))
     writer.close()
+    if figures:
+        save_plots(figures, plot_path)
     raise SystemExit(status)

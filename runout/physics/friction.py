@@ -34,6 +34,16 @@ class Coulomb:
         """Whether static friction holds a block at rest on ``slope`` [rad]: ``tan β ≤ µ``."""
         return math.tan(slope) <= self.mu
 
+    def flat_motion(self, speed: float, gravity: float, time):
+        """Distance [m], speed [m/s] and acceleration [m/s²] on the flat, ``time`` [s] after the foot.
+
+        ``N = W``, so the deceleration is ``µ g``; the block stays where it stops.
+        """
+        time = np.minimum(np.asarray(time, dtype=float), self.flat_runout(speed, gravity)[1])
+        deceleration = self.mu * gravity
+        speeds = speed - deceleration * time
+        return speed * time - 0.5 * deceleration * time * time, speeds, np.full_like(time, -deceleration)
+
     def flat_runout(self, speed: float, gravity: float) -> tuple[float, float]:
         """Distance [m] and time [s] to stop on the flat from ``speed`` [m/s].
 

@@ -203,6 +203,54 @@ def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_a
     )
 
 
+@dataclass(frozen=True)
+class LaneProblem:
+    """Released problems as integrator lanes: nondimensional geometry, friction and scales."""
+
+    geometry: SpiralLanes
+    friction: CoulombLanes
+    scale: np.ndarray  #: ℓ per lane [m]
+    gravity: np.ndarray  #: g per lane [m/s²]
+
+    @classmethod
+    def of(cls, slopes) -> LaneProblem:
+        scale = np.array([slope.track.length_scale for slope in slopes])
+        return cls(
+            SpiralLanes.of([slope.track for slope in slopes], scale),
+            CoulombLanes.of([slope.friction for slope in slopes], scale),
+            scale,
+            np.array([slope.gravity for slope in slopes]),
+        )
+
+    @property
+    def speed_scale(self) -> np.ndarray:
+        """``√(g ℓ)`` [m/s]: speed over the nondimensional speed ``y'``."""
+        return np.sqrt(self.gravity * self.scale)
+
+    def bind(self, lanes):
+        """The equations of motion and the monitors of the lanes ``lanes``, nondimensional.
+
+        ``y'' = sin β − T/W`` with ``T/W`` from ``N/W = cos β + y'² κℓ``; ``d = (T/W) y'``
+        is the rate of dissipation.
+        """
+        track, law = self.geometry.take(lanes), self.friction.take(lanes)
+
+        def rhs(y, yp):
+            slope_angle = track.slope(y)
+            normal = np.cos(slope_angle) + yp * yp * track.curvature(y)  # N/W
+            resist = law.resistance(normal, yp)
+            return np.sin(slope_angle) - resist, resist * yp
+
+        def observe(y, yp):
+            """Speed, N/(W cos β) and N/W, whose maxima are wanted."""
+            cos_slope = np.cos(track.slope(y))
+            normal = cos_slope + yp * yp * track.curvature(y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return np.stack((yp, normal / cos_slope, normal))
+
+        return rhs, observe
+
+
 def simulate_curvature(slope: Slope, settings: Settings = Settings(), record: bool = False):
     """Run-out of one problem by the method of curvature; see :func:`simulate_curvature_lanes`.
 
@@ -228,37 +276,11 @@ def simulate_curvature_lanes(slopes, settings: Settings = Settings(), record: bo
     moving = [slope for slope in slopes if slope.released]
     if not moving:
         return results, None
-    scale = np.array([slope.track.length_scale for slope in moving])
-    gravity = np.array([slope.gravity for slope in moving])
-    geometry = SpiralLanes.of([slope.track for slope in moving], scale)
-    friction = CoulombLanes.of([slope.friction for slope in moving], scale)
-    speed_scale = np.sqrt(gravity * scale)
-
-    def bind(lanes):
-        """The equations of motion and the monitors of the lanes ``lanes``, nondimensional.
-
-        ``y'' = sin β − T/W`` with ``T/W`` from ``N/W = cos β + y'² κℓ``; ``d = (T/W) y'``
-        is the rate of dissipation.
-        """
-        track, law = geometry.take(lanes), friction.take(lanes)
-
-        def rhs(y, yp):
-            slope_angle = track.slope(y)
-            normal = np.cos(slope_angle) + yp * yp * track.curvature(y)  # N/W
-            resist = law.resistance(normal, yp)
-            return np.sin(slope_angle) - resist, resist * yp
-
-        def observe(y, yp):
-            """Speed, N/(W cos β) and N/W, whose maxima are wanted."""
-            cos_slope = np.cos(track.slope(y))
-            normal = cos_slope + yp * yp * track.curvature(y)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                return np.stack((yp, normal / cos_slope, normal))
-
-        return rhs, observe
+    problem = LaneProblem.of(moving)
+    scale, gravity, speed_scale = problem.scale, problem.gravity, problem.speed_scale
 
     outcome = integrate(
-        bind,
+        problem.bind,
         np.zeros(len(moving)),
         np.array([slope.release_speed for slope in moving]) / speed_scale,
         np.array([slope.track.length for slope in moving]) / scale,

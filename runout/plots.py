@@ -1,0 +1,185 @@
+"""Figures: the lecture's Figures 5-1 to 5-4 with the slope profile, and Figure 6-1.
+
+matplotlib is an optional extra (``pip install 'runout[plot]'``); it is imported here,
+only when a figure is asked for. Figures are built with ``matplotlib.figure.Figure``
+directly (no pyplot state), so they are safe in scripts and tests.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .physics import sphere
+from .physics.history import History
+from .physics.runout import Runout
+
+FORMATS = (".png", ".svg", ".pdf")
+#: Rows of the time history drawn when no --dt is given: smooth curves.
+PLOT_ROWS = 500
+INSTALL_HINT = "plotting needs matplotlib: pip install 'runout[plot]' (or make run, which installs it)"
+
+
+class PlotUnavailable(RuntimeError):
+    """matplotlib is not installed."""
+
+
+def require_matplotlib() -> None:
+    """Raise :class:`PlotUnavailable` with the install hint if matplotlib is missing."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise PlotUnavailable(INSTALL_HINT) from None
+
+
+def _figure(width, height):
+    require_matplotlib()
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def _mark_foot(axes, result: Runout) -> None:
+    if result.reached_foot:
+        axes.axvline(result.t_foot, color="0.5", linestyle=":", linewidth=1.0, label="foot")
+
+
+def history_figure(name: str, result: Runout, history: History):
+    """Time histories (Figs. 5-1 to 5-4) and the slope profile of one run.
+
+    A block held by friction has no history: the figure is the profile alone.
+    """
+    mu = result.slope.friction.mu
+    if not result.released:
+        figure = _figure(11.0, 5.0)
+        figure.suptitle(
+            f"{name}\nµ = {mu:.3g}, release slope {math.degrees(result.slope.release_slope):.3g}°:"
+            " held by friction (tan β ≤ µ), no release",
+            fontsize=12,
+        )
+        _profile(figure.add_subplot(), result, history)
+        return figure
+    figure = _figure(11.0, 11.5)
+    grid = figure.add_gridspec(3, 2, height_ratios=(1.0, 1.0, 1.25))
+    position, speed = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1])
+    acceleration, normal = figure.add_subplot(grid[1, 0]), figure.add_subplot(grid[1, 1])
+    profile = figure.add_subplot(grid[2, :])
+    arrival = f"v_foot {result.v_foot:.4g} m/s" if result.reached_foot else "stops on the slope"
+    ratio = "" if result.H_over_L is None else f", H/L = {result.H_over_L:.4g}"
+    summary = f"µ = {mu:.3g}, release slope {math.degrees(result.slope.release_slope):.3g}°, {arrival}{ratio}"
+    figure.suptitle(f"{name}\n{summary}", fontsize=12)
+
+    position.plot(history.t, history.s, color="C0", label="path length s")
+    position.set(xlabel="time t [s]", ylabel="position along the track s [m]", title="Position (Fig. 5-1)")
+
+    speed.plot(history.t, history.v, color="C0", label="speed v")
+    speed.set(xlabel="time t [s]", ylabel="speed v [m/s]", title="Speed and slope (Fig. 5-2)")
+    slope_axis = speed.twinx()
+    slope_axis.plot(history.t, np.degrees(history.slope), color="C6", linestyle="--", label="slope β")
+    slope_axis.set_ylabel("slope β [°]", color="C6")
+    slope_axis.tick_params(axis="y", colors="C6")
+
+    acceleration.plot(history.t, history.a_t, color="C3", label="tangential acceleration")
+    acceleration.axhline(0.0, color="0.7", linewidth=0.8)
+    acceleration.set(
+        xlabel="time t [s]", ylabel="acceleration a_t [m/s²]", title="Acceleration, jerk at the foot (Fig. 5-3)"
+    )
+
+    normal.plot(history.t, history.N_over_W, color="C2", label="N / W")
+    normal.plot(history.t, history.amplification, color="C1", linestyle="--", label="N / (W cos β)")
+    normal.axhline(1.0, color="0.7", linewidth=0.8)
+    normal.set(xlabel="time t [s]", ylabel="normal reaction [-]", title="Normal reaction (Fig. 5-4)")
+
+    for axes in (position, speed, acceleration, normal):
+        _mark_foot(axes, result)
+        axes.grid(True, alpha=0.3)
+    lines, labels = speed.get_legend_handles_labels()
+    more_lines, more_labels = slope_axis.get_legend_handles_labels()
+    speed.legend(lines + more_lines, labels + more_labels, loc="best", fontsize=9)
+    for axes in (position, acceleration, normal):
+        axes.legend(loc="best", fontsize=9)
+
+    _profile(profile, result, history)
+    return figure
+
+
+def _profile(axes, result: Runout, history: History) -> None:
+    """The track in x–z with release, foot, stop, regime change, energy line and Heim's line."""
+    track, mu = result.slope.track, result.slope.friction.mu
+    s = np.linspace(0.0, track.length, 400)
+    x, z = track.position(s)
+    x_foot, z_foot = result.foot
+    x_release, z_release = result.release
+    x_end = max(float(history.x[-1]), x_foot) + 0.1 * max(x_foot - x_release, 1e-9)
+    axes.plot(np.append(x, x_end), np.append(z, z_foot), color="0.25", linewidth=2.0, label="track")
+    axes.plot(history.x, history.z, color="C0", linewidth=4.0, alpha=0.45, label="path of the block")
+    axes.plot([x_release], [z_release], "^", color="C3", markersize=9, label="release")
+    axes.plot([x_foot], [z_foot], "s", color="0.3", markersize=8, label="foot (β = 0)")
+    if result.stop is not None:
+        axes.plot(*result.stop, "X", color="C3", markersize=10, label="stop")
+    if result.transition_point is not None:
+        angle = math.degrees(float(sphere.transition_slope(mu)))
+        axes.plot(
+            *result.transition_point, "D", color="C4", markersize=8, label=f"rolling from here (β = {angle:.3g}°)"
+        )
+    if result.released and result.H_over_L is not None and result.stop is not None:
+        axes.plot([x_release, result.stop[0]], [z_release, result.stop[1]], color="C1", linestyle="--",
+                  label=f"energy line atan(H/L) = {math.degrees(result.travel_angle):.3g}°")  # fmt: skip
+    if mu > 0.0:
+        reach = (z_release - z_foot) / mu
+        axes.plot([x_release, x_release + reach], [z_release, z_foot], color="C2", linestyle=":",
+                  label=f"Heim's line atan(µ) = {math.degrees(math.atan(mu)):.3g}°")  # fmt: skip
+    axes.set(xlabel="x [m]", ylabel="z [m]", title="Slope profile")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="upper right", fontsize=8)
+
+
+def sweep_figure(name: str, rows) -> object:
+    """H/L against µ with Heim's line H/L = µ (Fig. 6-1)."""
+    figure = _figure(7.5, 5.5)
+    axes = figure.add_subplot()
+    moving = [row for row in rows if row["H_over_L"] is not None]
+    mu = np.array([row["mu"] for row in moving])
+    ratio = np.array([row["H_over_L"] for row in moving])
+    axes.plot(mu, ratio, marker="o", markersize=3.5, color="C0", label="sliding block on the track")
+    top = max(mu.max(initial=0.0), ratio.max(initial=0.0)) * 1.05 or 1.0
+    axes.plot([0.0, top], [0.0, top], color="0.4", linestyle="--", label="Heim: H/L = µ")
+    held = [row["mu"] for row in rows if not row["released"]]
+    if held:
+        axes.axvspan(min(held), max(held), color="0.9", label="no release")
+    axes.set(
+        xlabel="friction coefficient µ [-]", ylabel="run-out ratio H/L [-]", title=f"{name}: H/L against µ (Fig. 6-1)"
+    )
+    axes.set_xlim(0.0, top)
+    axes.set_ylim(0.0, top)
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="upper left")
+    return figure
+
+
+def numbered(path: Path, index: int, count: int) -> Path:
+    """``path`` itself for one output, ``stem-N.ext`` (N from 1) for several."""
+    return path if count == 1 else path.with_name(f"{path.stem}-{index + 1}{path.suffix}")
+
+
+def save_figures(figures, path: str) -> list[Path]:
+    """Write the figures: one multi-page PDF, or one PNG/SVG file per figure. Returns the paths."""
+    target = Path(path)
+    if target.suffix.lower() not in FORMATS:
+        raise ValueError(f"plot file must end in {', '.join(FORMATS)}, got {target.name!r}")
+    if target.suffix.lower() == ".pdf":
+        from matplotlib.backends.backend_pdf import PdfPages
+
+        with PdfPages(target) as pages:
+            for figure in figures:
+                pages.savefig(figure)
+        return [target]
+    written = []
+    for index, figure in enumerate(figures):
+        output = numbered(target, index, len(figures))
+        figure.savefig(output, dpi=120)
+        written.append(output)
+    return written
