@@ -1,6 +1,9 @@
 """Shared helpers: build problems the way a case file would."""
 
+import json
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -25,3 +28,14 @@ def plane_slope(slope_deg, height, mu, v0=0.0):
 @pytest.fixture
 def example2():
     return spiral_slope(200.0, 0.3, 45.0, 0.3)
+
+
+def modules_imported_by(arguments, modules):
+    """Which of ``modules`` a fresh interpreter has imported after running ``runout ARGUMENTS``."""
+    code = (
+        "import json, sys; from click.testing import CliRunner; from runout.cli import main;"
+        f"CliRunner().invoke(main, {list(arguments)!r});"
+        f"print(json.dumps(sorted(m for m in {list(modules)!r} if m in sys.modules)))"
+    )
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    return json.loads(output)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import modules_imported_by
 from numpy.testing import assert_allclose
 
 from runout.cli import main
@@ -182,14 +183,9 @@ def test_physics_imports_no_interface_library():
     assert output.strip() == "[]"
 
 
-def test_simulate_does_not_import_scipy_or_matplotlib(tmp_path):
-    code = (
-        "import sys; from click.testing import CliRunner; from runout.cli import main;"
-        f"CliRunner().invoke(main, ['simulate', {example('example2-frictional-spiral.yaml')!r}, '--format', 'json']);"
-        "print(sorted(m for m in ('scipy', 'matplotlib', 'rich') if m in sys.modules))"
-    )
-    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert output.strip() == "[]"
+def test_simulate_does_not_import_scipy_or_matplotlib():
+    arguments = ["simulate", example("example2-frictional-spiral.yaml"), "--format", "json"]
+    assert modules_imported_by(arguments, ("scipy", "matplotlib", "rich")) == []
 
 
 def test_exponent_floats_are_numbers(tmp_path):

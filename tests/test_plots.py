@@ -4,14 +4,12 @@ import builtins
 import csv
 import math
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import spiral_slope
+from conftest import modules_imported_by, spiral_slope
 from numpy.testing import assert_allclose
 
 from runout.cli import main
@@ -161,13 +159,8 @@ def test_without_matplotlib_plot_fails_with_one_line(monkeypatch):
 
 def test_nothing_imports_matplotlib_unless_a_plot_is_asked_for(tmp_path):
     series = tmp_path / "s.csv"
-    code = (
-        "import sys; from click.testing import CliRunner; from runout.cli import main;"
-        f"CliRunner().invoke(main, ['simulate', {EXAMPLE2!r}, '--series', {str(series)!r}, '--format', 'json']);"
-        "print('matplotlib' in sys.modules)"
-    )
-    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert output.strip() == "False"
+    arguments = ["simulate", EXAMPLE2, "--series", str(series), "--format", "json"]
+    assert modules_imported_by(arguments, ("matplotlib",)) == []
     assert series.exists()
 
 
