@@ -84,7 +84,6 @@ class Runout:
 
     slope: Slope
     method: str
-    released: bool
     reached_foot: bool
     v_foot: float | None
     v_max: float
@@ -95,6 +94,11 @@ class Runout:
     stop_on_curve: tuple[float, float] | None
     peak_amplification: float | None
     peak_N_over_W: float | None
+
+    @property
+    def released(self) -> bool:
+        """Whether the block moved at all."""
+        return self.slope.released
 
     @property
     def release(self) -> tuple[float, float]:
@@ -171,7 +175,7 @@ class Runout:
 
 def at_rest(slope: Slope, method: str) -> Runout:
     """The result for a block that static friction holds at its release."""
-    return Runout(slope, method, False, False, None, 0.0, None, 0.0, 0.0, None, None, None, None)
+    return Runout(slope, method, False, None, 0.0, None, 0.0, 0.0, None, None, None, None)
 
 
 def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_amplification, peak_normal):
@@ -189,7 +193,6 @@ def finish(slope, method, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_a
     return Runout(
         slope=slope,
         method=method,
-        released=True,
         reached_foot=reached_foot,
         v_foot=v_foot,
         v_max=max(v_max, slope.release_speed),
