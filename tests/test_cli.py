@@ -148,7 +148,8 @@ def test_missing_file_is_exit_1_without_traceback():
          "document 1: release: the track's slope there is 170°; a release needs a slope in (0°, 90°]"),
         ("release: {slope_deg: 30}\nfriction: {mu: 0.2}\n",
          "document 1: track: is required: a mapping with one of spiral, circle, polar, survey, plane"),
-        ("track: {survey: {p1: {x: 0, z: 300, slope_deg: 30}, p2: {x: 100, z: 0, slope_deg: 10}}}\nfriction: {mu: 0.2}\n",
+        ("track: {survey: {p1: {x: 0, z: 300, slope_deg: 30}, p2: {x: 100, z: 0, slope_deg: 10}}}\n"
+         "friction: {mu: 0.2}\n",
          "document 1: track.survey: no log-spiral fits: the chord p1→p2 dips 71.5651°"),
         ("track: {circle: {radius: 100}}\nrelease: {slope_deg: 30}\nfriction: {mu: 0.2}\nsphere_radius: -2\n",
          "document 1: sphere_radius: -2 is out of range: a positive length in metres"),
