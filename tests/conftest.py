@@ -2,10 +2,18 @@
 
 import json
 import math
+import os
 import subprocess
 import sys
 
 import pytest
+from hypothesis import settings
+
+# CI draws the same examples every run (a red CI says something about the change);
+# elsewhere hypothesis explores new ones each time
+settings.register_profile("ci", derandomize=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 from runout.physics.friction import Coulomb
 from runout.physics.runout import Slope

@@ -14,14 +14,19 @@ releases = st.floats(10.0, 90.0)
 mus = st.floats(0.01, 1.0)
 
 
-@settings(max_examples=40, deadline=None)
-@given(k=ks, release=releases, mu=mus)
-def test_concave_track_never_beats_heim(k, release, mu):
-    """N ≥ W cos β on a concave track, so H/L ≥ µ (§1.2)."""
+@settings(max_examples=60, deadline=None)
+@given(k=ks, release=releases, mu=mus, creep=st.floats(1e-7, 1.0))
+def test_concave_track_never_beats_heim(k, release, mu, creep):
+    """N ≥ W cos β on a concave track, so H/L ≥ µ (§1.2), to the 1e-6 accuracy contract.
+
+    Half the examples put µ just below tan β0, where the block creeps a few millimetres.
+    """
+    if creep < 0.5:
+        mu = math.tan(math.radians(release)) * (1.0 - creep)
     slope = spiral_slope(200.0, k, release, mu)
     assume(slope.released)
     result, _ = simulate_curvature(slope)
-    assert result.H_over_L >= mu * (1 - 1e-9)
+    assert result.H_over_L >= mu * (1 - 1e-6)
 
 
 @settings(max_examples=30, deadline=None)

@@ -129,3 +129,22 @@ def test_k_continuity_at_the_circle():
     values = [LogSpiral(100.0, k).arc_length(3.0, 4.0) for k in (-1e-9, 0.0, 1e-9)]
     assert_allclose(values, values[1], rtol=1e-8)
     assert np.ptp(values) > 0  # not the same formula silently
+
+
+@pytest.mark.parametrize("k", [-0.7, 0.0, 1.4])
+def test_chord_matches_the_difference_of_positions(k):
+    spiral = LogSpiral(200.0, k, 30.0, -10.0)
+    dx, dz = spiral.chord(3.9, 4.6)
+    (x1, z1), (x2, z2) = spiral.point(3.9), spiral.point(4.6)
+    assert_allclose([dx, dz], [x2 - x1, z2 - z1], rtol=1e-12)
+
+
+def test_chord_keeps_its_digits_for_a_tiny_step_far_from_the_pole():
+    """A micro-radian of a 5e4 m spiral: the difference of positions loses ~8 digits."""
+    spiral = LogSpiral(200.0, 1.37)
+    theta, swept = 4.08, 1e-9
+    dx, dz = spiral.chord(theta, theta + swept)
+    t1, t2 = np.longdouble(theta), np.longdouble(theta) + np.longdouble(swept)  # 64-bit mantissa reference
+    r1, r2 = 200 * np.exp(np.longdouble(1.37) * t1), 200 * np.exp(np.longdouble(1.37) * t2)
+    reference = [float(r2 * np.cos(t2) - r1 * np.cos(t1)), float(r2 * np.sin(t2) - r1 * np.sin(t1))]
+    assert_allclose([dx, dz], reference, rtol=1e-6)

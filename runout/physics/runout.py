@@ -128,15 +128,26 @@ class Runout:
         return x + self.s_flat, z
 
     @property
+    def _travel_on_curve(self) -> tuple[float, float]:
+        """``(Δx, Δz)`` from the release to the end of the curved part travelled [m]."""
+        dx, dz = self.slope.track.displacement(self.s_curve)
+        return float(dx), float(dz)
+
+    @property
     def H(self) -> float:
         """Fall height from the release to the stop (to the flat if unbounded) [m]."""
-        end_z = self.foot[1] if self.unbounded else self.stop[1]
-        return self.release[1] - end_z
+        return -self._travel_on_curve[1]
 
     @property
     def L(self) -> float:
-        """Horizontal run-out from the release to the stop [m]; inf if unbounded."""
-        return math.inf if self.unbounded else self.stop[0] - self.release[0]
+        """Horizontal run-out from the release to the stop [m]; inf if unbounded.
+
+        From the track's displacement, not a difference of positions: a run-out of
+        micrometres far from the pole keeps its digits.
+        """
+        if self.unbounded:
+            return math.inf
+        return self._travel_on_curve[0] + (self.s_flat if self.reached_foot else 0.0)
 
     @property
     def H_over_L(self) -> float | None:

@@ -104,6 +104,20 @@ class LogSpiral:
         r = self.radius(theta)
         return self.pole_x + r * np.cos(theta), self.pole_z + r * np.sin(theta)
 
+    def chord(self, theta_from, theta_to):
+        """Displacement ``(Δx, Δz)`` [m] from ``theta_from`` to ``theta_to``, without cancellation.
+
+        ``Δx = R1 [expm1(kψ) cos θ2 − 2 sin(θ1 + ψ/2) sin(ψ/2)]`` and
+        ``Δz = R1 [expm1(kψ) sin θ2 + 2 cos(θ1 + ψ/2) sin(ψ/2)]`` with ``ψ = θ2 − θ1``: exact
+        for a short chord far from the pole, where the difference of two positions is not.
+        """
+        swept = np.asarray(theta_to, dtype=float) - theta_from
+        start, grow = self.radius(theta_from), np.expm1(self.k * swept)
+        middle, half = theta_from + 0.5 * swept, np.sin(0.5 * swept)
+        dx = start * (grow * np.cos(theta_to) - 2.0 * np.sin(middle) * half)
+        dz = start * (grow * np.sin(theta_to) + 2.0 * np.cos(middle) * half)
+        return dx, dz
+
 
 def fit_polar(radius_1: float, theta_1: float, radius_2: float, theta_2: float) -> LogSpiral:
     """Spiral through two points given in polar form around the origin (3.6)–(3.7).

@@ -34,6 +34,8 @@ class Track(Protocol):
 
     def position(self, s): ...  # (x, z) [m]
 
+    def displacement(self, s): ...  # (x, z) − release, without cancellation for short travel [m]
+
     def arc_length_at_slope(self, slope: float) -> float: ...  # first s where the slope is <= slope [m]
 
     def arc_spiral(self) -> tuple[float, float, float]: ...  # (release slope, release R_c, k), see SpiralLanes
@@ -87,6 +89,9 @@ class SpiralTrack:
     def position(self, s):
         return self.spiral.point(self.theta(s))
 
+    def displacement(self, s):
+        return self.spiral.chord(self.release_theta, self.theta(s))
+
     def arc_length_at_slope(self, slope: float) -> float:
         return float(self.arc_length_at(self.spiral.theta_at_slope(min(slope, self._release_slope))))
 
@@ -124,6 +129,10 @@ class PlaneTrack:
     def position(self, s):
         remaining = self.length - np.asarray(s, dtype=float)
         return -remaining * math.cos(self.slope_angle), remaining * math.sin(self.slope_angle)
+
+    def displacement(self, s):
+        s = np.asarray(s, dtype=float)
+        return s * math.cos(self.slope_angle), -s * math.sin(self.slope_angle)
 
     def arc_length_at_slope(self, slope: float) -> float:
         return 0.0 if slope >= self.slope_angle else self.length  # the slope drops to 0 at the foot
