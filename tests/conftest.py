@@ -9,16 +9,16 @@ import sys
 import pytest
 from hypothesis import settings
 
+from runout.physics.friction import Coulomb
+from runout.physics.runout import Slope
+from runout.physics.spiral import LogSpiral
+from runout.physics.tracks import PlaneTrack, SpiralTrack
+
 # CI draws the same examples every run (a red CI says something about the change);
 # elsewhere hypothesis explores new ones each time
 settings.register_profile("ci", derandomize=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
-
-from runout.physics.friction import Coulomb
-from runout.physics.runout import Slope
-from runout.physics.spiral import LogSpiral
-from runout.physics.tracks import PlaneTrack, SpiralTrack
 
 G = 9.81
 

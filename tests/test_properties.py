@@ -21,11 +21,12 @@ def test_concave_track_never_beats_heim(k, release, mu, creep):
 
     Half the examples put µ just below tan β0, where the block creeps a few millimetres.
     """
-    if creep < 0.5:
+    if creep < 0.5 and release < 89.0:  # (near 90°, tan β0 would make µ absurd)
         mu = math.tan(math.radians(release)) * (1.0 - creep)
     slope = spiral_slope(200.0, k, release, mu)
     assume(slope.released)
     result, _ = simulate_curvature(slope)
+    assume(result.L > 0.0)  # a block that stays put has no H/L
     assert result.H_over_L >= mu * (1 - 1e-6)
 
 

@@ -309,7 +309,16 @@ def integrate(bind, y0, yp0, y_end, settings=Settings(), record=False) -> Outcom
     The loop only steps. A lane whose accepted step crosses the foot or comes to a stop
     leaves the loop; its event, and the monitor peaks inside steps, are located after
     the loop in one batch for all lanes (one call per event kind, one for the peaks).
+    Floating-point warnings are off inside: the step control tries steps that may leave
+    the track's domain (a stiff stop at a huge µ, say) and rejects every step whose
+    state is not finite, so a warning would only be noise on the user's stderr.
     """
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        return _integrate(bind, y0, yp0, y_end, settings, record)
+
+
+def _integrate(bind, y0, yp0, y_end, settings, record) -> Outcome:
+    """The loop of :func:`integrate`."""
     y0 = np.atleast_1d(np.asarray(y0, dtype=float))
     count = y0.size
     yp0 = np.broadcast_to(np.asarray(yp0, dtype=float), y0.shape).copy()

@@ -136,7 +136,7 @@ class Runout:
     @property
     def H(self) -> float:
         """Fall height from the release to the stop (to the flat if unbounded) [m]."""
-        return -self._travel_on_curve[1]
+        return 0.0 - self._travel_on_curve[1]  # 0.0 − dz: a block that stays put has H = 0, not −0
 
     @property
     def L(self) -> float:
