@@ -160,9 +160,12 @@ def batch_benchmark(count=10_000):
     print(f"wall time {seconds:.2f} s, {seconds / count * 1e3:.2f} ms per case (target: under 10 s)")
 
     case = str(Path(__file__).resolve().parent.parent / "cases" / "example2-frictional-spiral.yaml")
-    baseline = command_seconds([sys.executable, "-c", "import numpy, yaml, click"], repeats=15)
-    one = command_seconds([runout, "simulate", case, "--format", "jsonl"], repeats=15)
-    print("\nStartup of one call on one case (median of 15)")
+    baselines, ones = [], []
+    for _ in range(21):  # interleaved, so that both see the same machine
+        baselines.append(command_seconds([sys.executable, "-c", "import numpy, yaml, click"], repeats=1))
+        ones.append(command_seconds([runout, "simulate", case, "--format", "jsonl"], repeats=1))
+    baseline, one = statistics.median(baselines), statistics.median(ones)
+    print("\nStartup of one call on one case (medians of 21 interleaved runs)")
     print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
     ratio = one / baseline
     print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {ratio:.2f} (target: at most 1.5)")

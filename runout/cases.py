@@ -7,7 +7,6 @@ the value and what is allowed; the other documents are still read.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 import sys
@@ -81,6 +80,8 @@ class _Invalid(Exception):
 def _check_keys(mapping, allowed, where: str) -> None:
     for key in mapping:
         if key not in allowed:
+            import difflib  # only for the hint: startup counts
+
             hint = difflib.get_close_matches(str(key), allowed, n=1)
             suggestion = f"; did you mean '{hint[0]}'?" if hint else ""
             raise _Invalid(f"{where}.{key}".lstrip("."), f"unknown key{suggestion} (allowed: {', '.join(allowed)})")

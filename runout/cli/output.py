@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import csv
 import io
 import json
 import sys
@@ -58,6 +57,8 @@ class Writer:
         elif self.format == "csv":
             row = flatten(record)
             if self._csv is None:
+                import csv  # only for --format csv
+
                 self._buffer = io.StringIO()
                 self._csv = csv.DictWriter(self._buffer, fieldnames=list(row), lineterminator="\n")
                 self._csv.writeheader()

@@ -8,8 +8,6 @@ from pathlib import Path
 import click
 
 from ..physics.curvature import Settings
-from ..physics.exact import simulate_exact
-from ..physics.history import time_history
 from ..physics.runout import simulate_curvature_lanes
 from .inputs import report_error, valid_cases
 from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format, write_series
@@ -62,6 +60,8 @@ def solve(slopes, method: str, tolerance: float) -> list:
     if method == "curvature":
         results, _ = simulate_curvature_lanes(slopes, Settings(tolerance=tolerance))
         return results
+    from ..physics.exact import simulate_exact  # only for --method exact: startup counts
+
     results = []
     for slope in slopes:
         try:
@@ -97,6 +97,8 @@ def regime_path(record: dict) -> str:
 
 def history_of(slope, dt, rows, tolerance):
     """Result and time history of one case by the method of curvature."""
+    from ..physics.history import time_history  # only for --series and --plot
+
     return time_history(slope, dt, rows, Settings(tolerance=tolerance))
 
 
