@@ -167,3 +167,14 @@ def test_sweep_usage_errors(args, message):
     result = invoke("sweep-mu", str(CASES / "example2-frictional-spiral.yaml"), *args)
     assert result.exit_code == 2
     assert message in result.output
+
+
+def test_figure_6_1_case_grows_faster_than_heim():
+    """Released at the top: H/L ≈ µ at low friction, H/L − µ growing with µ (the lecture's Fig. 6-1)."""
+    result = invoke(
+        "sweep-mu", str(CASES / "figure-6-1-release-at-top.yaml"), "--mu", "0.02,0.1,0.3,1,3", "--format", "json"
+    )
+    rows = json.loads(result.stdout)
+    excess = [row["heim_excess"] for row in rows]
+    assert excess[0] < 0.1 * rows[0]["mu"]
+    assert all(later > earlier for earlier, later in zip(excess, excess[1:]))
