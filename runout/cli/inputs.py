@@ -8,6 +8,7 @@ import os
 import click
 
 from ..cases import CaseError, read_cases
+from .output import EXIT_INVALID, EXIT_OK
 
 
 def expand(paths) -> list[str]:
@@ -29,6 +30,16 @@ def valid_cases(paths, report):
                 yield item
 
 
-def report_error(error) -> None:
-    """One line on standard error."""
-    click.echo(f"error: {error}", err=True)
+class Errors:
+    """Invalid cases of one call: each one line on standard error; the exit status at the end."""
+
+    def __init__(self):
+        self.count = 0
+
+    def report(self, error) -> None:
+        click.echo(f"error: {error}", err=True)
+        self.count += 1
+
+    @property
+    def exit_status(self) -> int:
+        return EXIT_INVALID if self.count else EXIT_OK

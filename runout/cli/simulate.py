@@ -9,8 +9,8 @@ import click
 
 from ..physics.curvature import Settings
 from ..physics.runout import simulate_curvature_lanes
-from .inputs import report_error, valid_cases
-from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format, write_series
+from .inputs import Errors, valid_cases
+from .output import Writer, output_options, print_table, progress, resolve_format, write_series
 from .records import runout_record
 
 #: Valid cases integrated together in lockstep before their results are written.
@@ -164,19 +164,14 @@ def simulate(options, cases, output_format, method, tol, plot_path, series_path,
     output_format = resolve_format(output_format)
     table = functools.partial(print_table, "runout: sliding block (Vardoulakis 2008)", COLUMNS)
     writer = Writer(output_format, table)
-    status = EXIT_OK
+    errors = Errors()
     pending, histories = [], []
-
-    def invalid(error):
-        nonlocal status
-        report_error(error)
-        status = EXIT_INVALID
 
     def flush(advance):
         slopes = [case.slope for case in pending]
         for case, result in zip(pending, solve_isolated(slopes, method, tol, options["debug"])):
             if isinstance(result, Exception):
-                invalid(f"{case.source}: document {case.document}: {result}")
+                errors.report(f"{case.source}: document {case.document}: {result}")
                 continue
             record = runout_record(case, result)
             if output_format == "table":
@@ -188,7 +183,7 @@ def simulate(options, cases, output_format, method, tol, plot_path, series_path,
         pending.clear()
 
     with progress("simulating") as advance:
-        for case in valid_cases(cases, invalid):
+        for case in valid_cases(cases, errors.report):
             pending.append(case)
             if len(pending) >= BATCH:
                 flush(advance)
@@ -210,4 +205,4 @@ def simulate(options, cases, output_format, method, tol, plot_path, series_path,
                 result, history = history_of(case.slope, None, PLOT_ROWS, tol)
             figures.append(history_figure(case.name, result, history))
         save_plots(figures, plot_path)
-    raise SystemExit(status)
+    raise SystemExit(errors.exit_status)

@@ -10,8 +10,8 @@ import click
 import numpy as np
 
 from ..physics.friction import Coulomb
-from .inputs import report_error, valid_cases
-from .output import EXIT_INVALID, EXIT_OK, Writer, output_options, print_table, progress, resolve_format
+from .inputs import Errors, valid_cases
+from .output import Writer, output_options, print_table, progress, resolve_format
 from .records import motion
 from .simulate import BATCH, check_plot_path, method_options, plot_option, save_plots, solve_isolated
 
@@ -116,15 +116,9 @@ def sweep_mu(
     check_plot_path(plot_path)
     output_format = resolve_format(output_format)
     writer = Writer(output_format, functools.partial(print_table, "runout sweep-mu: H/L against µ", COLUMNS))
-    status = EXIT_OK
-
-    def invalid(error):
-        nonlocal status
-        report_error(error)
-        status = EXIT_INVALID
-
+    errors = Errors()
     figures = []
-    for item in valid_cases([case], invalid):
+    for item in valid_cases([case], errors.report):
         rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
             for start in range(0, len(values), 4 * BATCH):
@@ -132,7 +126,7 @@ def sweep_mu(
                 slopes = [dataclasses.replace(item.slope, friction=Coulomb(float(value))) for value in chunk]
                 for value, result in zip(chunk, solve_isolated(slopes, method, tol, options["debug"])):
                     if isinstance(result, Exception):
-                        invalid(f"{item.source}: document {item.document}: µ = {value:g}: {result}")
+                        errors.report(f"{item.source}: document {item.document}: µ = {value:g}: {result}")
                         continue
                     rows.append(sweep_record(item, float(value), result))
                     writer.write(rows[-1])
@@ -144,4 +138,4 @@ def sweep_mu(
     writer.close()
     if figures:
         save_plots(figures, plot_path)
-    raise SystemExit(status)
+    raise SystemExit(errors.exit_status)

@@ -5,8 +5,7 @@ from __future__ import annotations
 import click
 
 from ..cases import CaseError, read_cases
-from .inputs import expand, report_error
-from .output import EXIT_INVALID, EXIT_OK
+from .inputs import Errors, expand
 
 
 @click.command()
@@ -18,16 +17,13 @@ def validate(cases):
     per invalid case on standard error, as `simulate` does. Exit status: 0 every case is
     valid, 1 some case is not, 2 usage error.
     """
-    status = EXIT_OK
+    errors = Errors()
     for path in expand(cases):
-        valid = invalid = 0
-        for item in read_cases(path):
+        before = errors.count
+        items = list(read_cases(path))
+        for item in items:
             if isinstance(item, CaseError):
-                report_error(item)
-                invalid += 1
-            else:
-                valid += 1
-        click.echo(f"{'<stdin>' if path == '-' else path}: {valid} valid, {invalid} invalid")
-        if invalid:
-            status = EXIT_INVALID
-    raise SystemExit(status)
+                errors.report(item)
+        invalid = errors.count - before
+        click.echo(f"{'<stdin>' if path == '-' else path}: {len(items) - invalid} valid, {invalid} invalid")
+    raise SystemExit(errors.exit_status)
