@@ -72,4 +72,29 @@ def runout_record(case: Case, result: Runout) -> dict:
     if case.sphere_radius is not None:
         _, angular = sphere.accelerations(slope.release_slope, slope.friction.mu, case.sphere_radius, slope.gravity)
         record["angular_acceleration_release"] = float(angular)
+    return _json_ready(record)
+
+
+def sweep_record(case: Case, mu: float, result: Runout) -> dict:
+    """One row of ``sweep-mu``: the value of µ and what it gives (SPEC §2.2)."""
+    ratio = result.H_over_L
+    return _json_ready({
+        "name": case.name,
+        "mu": mu,
+        "phi_deg": math.degrees(math.atan(mu)),
+        "released": result.released,
+        "motion": motion(result),
+        "reached_foot": result.reached_foot,
+        "unbounded": result.unbounded,
+        "H_over_L": ratio,
+        "heim_excess": None if ratio is None else ratio - mu,
+        "L": result.L,
+        "H": result.H,
+        "v_foot": result.v_foot,
+        "peak_amplification": result.peak_amplification,
+        "method": result.method,
+    })  # fmt: skip
+
+
+def _json_ready(record: dict) -> dict:
     return {key: _finite(value) for key, value in record.items()}

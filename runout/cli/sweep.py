@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 
 import click
 import numpy as np
@@ -12,7 +11,7 @@ import numpy as np
 from ..physics.friction import Coulomb
 from .inputs import Errors, valid_cases
 from .output import Writer, output_options, print_table, progress, resolve_format
-from .records import motion
+from .records import sweep_record
 from .simulate import BATCH, check_plot_path, method_options, plot_option, save_plots, solve_isolated
 
 COLUMNS = [
@@ -66,27 +65,6 @@ def friction_values(mu, phi_deg, mu_min, mu_max, phi_deg_min, phi_deg_max, steps
     if not np.all(np.isfinite(values) & (values >= 0.0)):
         raise click.BadParameter("friction coefficients must be finite and >= 0", param_hint="--mu")
     return values
-
-
-def sweep_record(case, mu: float, result) -> dict:
-    ratio = result.H_over_L
-    return {
-        "name": case.name,
-        "mu": mu,
-        "phi_deg": math.degrees(math.atan(mu)),
-        "released": result.released,
-        "motion": motion(result),
-        "reached_foot": result.reached_foot,
-        "unbounded": result.unbounded,
-        "H_over_L": ratio,
-        "heim_excess": None if ratio is None else ratio - mu,
-        "L": None if math.isinf(result.L) else result.L,
-        "H": result.H,
-        "v_foot": result.v_foot,
-        "peak_amplification": None if result.peak_amplification is None or math.isinf(result.peak_amplification)
-        else result.peak_amplification,
-        "method": result.method,
-    }  # fmt: skip
 
 
 @click.command(name="sweep-mu")

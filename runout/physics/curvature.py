@@ -375,8 +375,8 @@ def _integrate(bind, y0, yp0, y_end, settings, record) -> Outcome:
             for index in range(len(peaks)):
                 peaks[index][lanes[moving]] = np.fmax(peaks[index][lanes[moving]], values[index, moving])
             if record:
-                for lane, *values in zip(lanes[moving], (tau + step)[moving], *best[:, moving]):
-                    trajectories[lane].append(*values)
+                for lane, *node in zip(lanes[moving], (tau + step)[moving], *best[:, moving]):
+                    trajectories[lane].append(*node)
             tau = np.where(moving, tau + step, tau)
             y, yp, q = (np.where(moving, new, old) for new, old in zip(best, (y, yp, q)))
             ypp, d = np.where(moving, ypp_new, ypp), np.where(moving, d_new, d)

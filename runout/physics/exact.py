@@ -9,18 +9,17 @@ is linear in ``u``. Written from the release (``ψ = θ − θ0``, ``R0`` the re
     u(ψ) = e^{−pψ} (u0 + b F(0)) − b F(ψ),
     F(ψ) = e^{−kψ} (m sin(θ0 + ψ + c) − cos(θ0 + ψ + c)) / (1 + m²),
 
+with ``p = 2(k + µ)``, ``m = k + 2µ``, ``c = α + φ``, ``b = 2 (g/R0) sin α / cos φ``:
 the SPEC's ``u = e^{−p(θ−θ0)} u0 − b e^{−pθ} [G(θ) − G(θ0)]`` with the exponents taken
-relative to the release,
-with ``p = 2(k + µ)``, ``m = k + 2µ``, ``c = α + φ``, ``b = 2 (g/R0) sin α / cos φ``.
+relative to the release.
 Time follows from ``t = ∫ dθ / √u``.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -29,7 +28,7 @@ from .runout import Runout, Slope, at_rest, finish
 from .tracks import PlaneTrack, SpiralTrack
 
 
-@functools.cache
+@cache
 def _gauss_legendre():
     """160 Gauss–Legendre nodes and weights on [0, 1] for the travel-time quadrature."""
     nodes, weights = np.polynomial.legendre.leggauss(160)
