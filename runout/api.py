@@ -10,6 +10,8 @@ import dataclasses
 from collections.abc import Iterable, Iterator
 from itertools import islice
 
+import numpy as np
+
 from .cases import Case, CaseError, with_values
 from .physics.curvature import Settings
 from .physics.runout import IntegrationFailure, solve_curvature
@@ -111,8 +113,37 @@ def with_friction_coefficient(case: Case, mu: float) -> Case:
 
 
 def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):
-    """The case at each friction coefficient of ``values``, in lockstep: a list of :class:`Result`."""
-    return simulate([with_friction_coefficient(case, float(mu)) for mu in values], method, tol, errors)
+    """The case at each friction coefficient of ``values``, in lockstep: a :class:`~.sweeps.Sweep`,
+    the sequence of its :class:`Result` objects, with ``column(key)`` for any quantity as an array.
+
+    By the exact first integral on a spiral or a plane, the sweep is computed as columns and
+    each :class:`Result` made when it is read.
+    """
+    from .sweeps import Sweep, SweptSweep  # not for `import runout`: startup counts
+
+    _check(method, errors)
+    mus = np.array(values, dtype=float).ravel()
+    for mu in mus[~(np.isfinite(mus) & (mus >= 0.0))][:1]:  # raises as a case with this value would
+        with_friction_coefficient(case, float(mu))
+    runs = _swept_runs(case, mus) if method == "exact" else None
+    if runs is None:
+        return Sweep(simulate([with_friction_coefficient(case, float(mu)) for mu in mus], method, tol, errors))
+    sweep = SweptSweep(case, runs, tol)
+    failure = sweep.first_failure()
+    if failure is not None and errors == "raise":
+        raise failure
+    return sweep
+
+
+def _swept_runs(case: Case, mus: np.ndarray):
+    """The exact runs of ``case`` at each µ as columns; None where they have no such form
+    (a profile, Voellmy's law, a case the first integral refuses: each value then fails alone)."""
+    from .physics.swept import SweptRuns
+
+    try:
+        return SweptRuns.of(case.problem, mus)
+    except ValueError:
+        return None
 
 
 def with_value(case: Case, key: str, value: float) -> Case:
@@ -127,11 +158,13 @@ def with_value(case: Case, key: str, value: float) -> Case:
 def sweep(
     case: Case, key: str, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"
 ):
-    """The case at each value of the dotted ``key``, in lockstep: a list of :class:`Result`.
+    """The case at each value of the dotted ``key``, in lockstep: a :class:`~.sweeps.Sweep` of :class:`Result`.
 
     A value the case cannot take raises its :class:`CaseError`, or with ``errors="return"``
     stands in its result's place, as a :class:`SimulationError` of the engine does.
     """
+    from .sweeps import Sweep
+
     _check(method, errors)
     cases, refused = [], {}
     for index, value in enumerate(values):
@@ -142,4 +175,5 @@ def sweep(
                 raise
             refused[index] = error
     results = iter(simulate(cases, method, tol, errors))
-    return [refused[index] if index in refused else next(results) for index in range(len(refused) + len(cases))]
+    items = [refused[index] if index in refused else next(results) for index in range(len(refused) + len(cases))]
+    return Sweep(items)

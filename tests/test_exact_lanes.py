@@ -362,3 +362,39 @@ def test_coulomb_is_checked_by_its_class_in_the_oracle_too():
     with pytest.raises(ValueError, match="needs Coulomb friction"):
         simulate_exact(Problem(plane_slope(35.0, 100.0, 0.4).track, QuadraticDrag(0.4, 0.1), G))
     assert isinstance(QuadraticDrag(0.4), Coulomb)  # a subclass: refused by its class, not by isinstance
+
+
+def test_the_travel_time_is_that_of_320_gauss_nodes_a_half_on_random_lanes(monkeypatch):
+    """17,000 random released lanes (β0 1°–90°, k −1.5…5, µ 0–1.2, R_c0 1–1000 m, half of them with
+    v0 from 1 mm/s to 30 m/s): the Kronrod rule over the whole travel, over the halves where its
+    Gauss rule disagrees, and 80 Gauss nodes where that disagrees too, agree with 320 nodes a half
+    to 2 QUADRATURE_TOLERANCE (measured: 1.3e-11); each of the three is used."""
+    rng, count = np.random.default_rng(2008), 20_000
+    v0 = np.where(rng.random(count) < 0.5, 0.0, 10 ** rng.uniform(-3.0, 1.5, count))
+    slope, k, mu = np.radians(rng.uniform(1.0, 90.0, count)), rng.uniform(-1.5, 5.0, count), rng.uniform(0, 1.2, count)
+    lanes = SpiralIntegrals(slope, k, mu, 10 ** rng.uniform(0.0, 3.0, count), np.full(count, G), v0)
+    lanes = lanes.take(np.flatnonzero((np.tan(slope) > mu) | (v0 > 0.0)))
+    foot = lanes.at(lanes.release_slope)
+    psi_end, speed_end = stop(lanes, foot.centripetal <= 0.0), np.sqrt(np.maximum(foot.speed_squared, 0.0))
+    moved = np.flatnonzero(psi_end > 0.0)
+    lanes, psi_end, speed_end = lanes.take(moved), psi_end[moved], speed_end[moved]
+    nodes, weights = np.polynomial.legendre.leggauss(320)
+    rule, half = (0.5 * (nodes[:, None] + 1.0), 0.5 * weights[:, None]), 0.5 * psi_end
+    backwards = lanes.reversed(psi_end, speed_end)
+    reference = np.concatenate([
+        exact_lanes.half_time(lanes.take(chunk), half[chunk], rule)[0]
+        + exact_lanes.half_time(backwards.take(chunk), half[chunk], rule)[0]
+        for chunk in (slice(start, start + 100) for start in range(0, psi_end.size, 100))
+    ])  # fmt: skip
+    used = {"half_time": 0, "gauss_time": 0}
+    for name in used:
+        function = getattr(exact_lanes, name)
+
+        def counted(end, length, *rule, function=function, name=name):
+            used[name] += length.size
+            return function(end, length, *rule)
+
+        monkeypatch.setattr(exact_lanes, name, counted)
+    time = exact_lanes.travel_time(lanes, psi_end, speed_end)
+    assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_lanes.QUADRATURE_TOLERANCE
+    assert psi_end.size > 16_000 and used["half_time"] > 2000 and used["gauss_time"] > 200

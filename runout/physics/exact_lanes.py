@@ -31,9 +31,10 @@ References
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, fields
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -45,15 +46,65 @@ from .spiral import NEGLIGIBLE_K
 from .tracks import PlaneTrack, SpiralTrack
 from .voellmy import Voellmy
 
-#: Lanes whose travel-time quadrature is evaluated in one array: 128 × 80 nodes stay in cache
-#: (measured 2× faster than 2048 lanes at once).
-QUADRATURE_LANES = 128
-#: A root is found when its Newton step is below this, relative (the next would be its square).
-ROOT_TOLERANCE = 1e-13
+#: Nodes × lanes of a quadrature evaluated in one array: arrays of 80 kB stay in cache (the
+#: integrand on 1000 lanes × 21 nodes took 0.53 ms in one array and 0.40 ms in chunks of 512).
+QUADRATURE_ELEMENTS = 10_000
+#: A lane's travel time is the 21-point Kronrod rule's if its embedded 10-point Gauss rule agrees
+#: to this, relative (the Kronrod rule is then good to 1e-11 on 20,000 random lanes).
+QUADRATURE_TOLERANCE = 1e-11
+#: A root is found when its Newton step is below this, relative: the root is the point that step
+#: gives, whose error is of the order of the step's square.
+ROOT_TOLERANCE = 1e-7
+#: The same for the root of a peak's trend: the peak is flat there, a root to ``1e-10`` (the square
+#: of this) gives its value to ``1e-20``.
+PEAK_TOLERANCE = 1e-5
+
+
+#: The 21-point Kronrod rule on [-1, 1] from 0 up (every other node from the second is a Gauss node)
+KRONROD_21_NODES = np.array([
+    0.0, 0.148874338981631210884826001129720, 0.294392862701460198131126603103866,
+    0.433395394129247190799265943165784, 0.562757134668604683339000099272694, 0.679409568299024406234327365114874,
+    0.780817726586416897063717578345042, 0.865063366688984510732096688423493, 0.930157491355708226001207180059508,
+    0.973906528517171720077964012084452, 0.995657163025808080735527280689003,
+])  # fmt: skip
+KRONROD_21_WEIGHTS = np.array([
+    0.149445554002916905664936468389821, 0.147739104901338491374841515972068, 0.142775938577060080797094273138717,
+    0.134709217311473325928054001771707, 0.123491976262065851077958109831074, 0.109387158802297641899210590325805,
+    0.093125454583697605535065465083366, 0.075039674810919952767043140916190, 0.054755896574351996031381300244580,
+    0.032558162307964727478818972459390, 0.011694638867371874278064396062192,
+])  # fmt: skip
+#: The embedded 10-point Gauss rule's weights, at the Kronrod nodes 1, 3, 5, 7 and 9
+GAUSS_10_WEIGHTS = np.array([
+    0.295524224714752870173892994651338, 0.269266719309996355091226921569469, 0.219086362515982043995534934228163,
+    0.149451349150580593145776339657697, 0.066671344308688137593568809893332,
+])  # fmt: skip
+
+
+def take_cached(source, target, lanes):
+    """``target``, with the lanes ``lanes`` of what ``source`` has cached: its cached properties
+    (which live in its ``__dict__``), arrays or tuples of arrays over the lanes on the last axis."""
+    for name, value in vars(source).items():
+        if name not in target.__dict__:
+            sliced = tuple(item[..., lanes] for item in value) if isinstance(value, tuple) else value[..., lanes]
+            target.__dict__[name] = sliced
+    return target
+
+
+class Lanes:
+    """What the lane classes below share: their fields are arrays over the lanes, one of them ``mu``."""
+
+    def take(self, lanes):
+        """The lanes ``lanes`` (indices or a slice) only, with what is cached already."""
+        return take_cached(self, type(self)(*(getattr(self, field.name)[lanes] for field in fields(self))), lanes)
+
+    @classmethod
+    def swept(cls, problem, mu):
+        """``problem`` once per friction coefficient of ``mu`` (an array), without a problem for each."""
+        return dataclasses.replace(cls.of([problem]).take(np.zeros(mu.size, dtype=np.intp)), mu=mu)
 
 
 @dataclass(frozen=True)
-class SpiralIntegrals:
+class SpiralIntegrals(Lanes):
     """The first integral on log-spirals, one lane per problem; arrays over the lanes."""
 
     release_slope: np.ndarray  #: β0 [rad]
@@ -75,10 +126,6 @@ class SpiralIntegrals:
             np.array([problem.release_speed for problem in problems], dtype=float),
         )
 
-    def take(self, lanes) -> SpiralIntegrals:
-        """The lanes ``lanes`` (indices or a slice) only."""
-        return SpiralIntegrals(*(getattr(self, field.name)[lanes] for field in fields(self)))
-
     @cached_property
     def m(self) -> np.ndarray:
         """``k + 2µ``, the decay rate of ``Q`` in ``ψ``."""
@@ -95,10 +142,17 @@ class SpiralIntegrals:
         return self.release_speed**2 / (self.gravity * self.release_radius)
 
     @cached_property
-    def coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``a1``, ``a2`` and ``2 √(1+µ²) / (1+m²)`` of ``Q(ψ)``."""
+    def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
+        """``a1`` and ``a2`` of ``Q(ψ)``, each times ``2 √(1+µ²) / (1+m²)``."""
         m, sine, cosine = self.m, np.sin(self.slope_excess), np.cos(self.slope_excess)
-        return sine - m * cosine, cosine + m * sine, 2.0 * np.hypot(1.0, self.mu) / (1.0 + m * m)
+        scale = 2.0 * np.hypot(1.0, self.mu) / (1.0 + m * m)
+        return scale * (sine - m * cosine), scale * (cosine + m * sine)
+
+    @cached_property
+    def release_centripetal_slope(self) -> np.ndarray:
+        """``dQ/dψ`` at the release: ``2 (sin β0 − µ cos β0) − m Q0``."""
+        sine, cosine = self.release_slope_sine_cosine
+        return 2.0 * (sine - self.mu * cosine) - self.m * self.release_term
 
     @cached_property
     def release_slope_sine_cosine(self) -> tuple[np.ndarray, np.ndarray]:
@@ -138,25 +192,27 @@ class SpiralState:
     lanes: SpiralIntegrals
     psi: np.ndarray
 
-    @cached_property
-    def _half_angle(self) -> tuple[np.ndarray, np.ndarray]:
-        """``sin(ψ/2)`` and ``cos(ψ/2)``: every angle below is built from them."""
-        return np.sin(0.5 * self.psi), np.cos(0.5 * self.psi)
+    def rows(self, lanes: slice) -> SpiralState:
+        """The lanes ``lanes`` of this state, with what it has computed so far."""
+        return take_cached(self, SpiralState(self.lanes.take(lanes), self.psi[..., lanes]), lanes)
 
     @cached_property
     def _swept(self) -> tuple[np.ndarray, np.ndarray]:
-        """``sin ψ`` and ``1 − cos ψ``, both without cancellation."""
-        sine, cosine = self._half_angle
-        return 2.0 * sine * cosine, 2.0 * sine * sine
+        """``sin ψ`` and ``1 − cos ψ``, both without cancellation, from ``sin(ψ/2)``: every angle
+        below is built from it (``cos(ψ/2) = √(1 − sin²(ψ/2))``, as ``|ψ| ≤ π/2``; a cosine costs
+        as much as a sine, a square root a tenth of it)."""
+        half_sine = np.sin(0.5 * self.psi)
+        half_versine = half_sine * half_sine
+        return 2.0 * half_sine * np.sqrt(1.0 - half_versine), half_versine + half_versine
 
     @cached_property
     def centripetal(self) -> np.ndarray:
         """``Q = v² / (g R_c)``, the closed form of the module docstring."""
         lanes = self.lanes
-        a1, a2, scale = lanes.coefficients
+        a1, a2 = lanes.coefficients
         sine, versine = self._swept
         exponent = -lanes.m * self.psi
-        forced = scale * (a1 * sine - a2 * (versine + np.expm1(exponent)))
+        forced = a1 * sine - a2 * (versine + np.expm1(exponent))
         return np.exp(exponent) * lanes.release_term + forced
 
     @cached_property
@@ -215,9 +271,9 @@ class SpeedPeak:
 
     @staticmethod
     def maxima(lanes: SpiralIntegrals, psi_end):
-        """``(low, high)``: the part of ``[0, psi_end]`` where the maxima are, ``β < α + φ``."""
+        """Where the part of ``[0, psi_end]`` with the maxima begins: ``β < α + φ``."""
         alpha = 0.5 * math.pi - np.arctan(lanes.k)  # (3.2)
-        return np.clip(lanes.slope_excess - alpha, 0.0, psi_end), psi_end
+        return np.clip(lanes.slope_excess - alpha, 0.0, psi_end)
 
 
 class NormalPeak:
@@ -241,7 +297,7 @@ class NormalPeak:
     @staticmethod
     def maxima(lanes: SpiralIntegrals, psi_end):
         """``β < atan(3/k)`` (everywhere for k ≤ 0)."""
-        return np.clip(lanes.release_slope - np.arctan2(3.0, lanes.k), 0.0, psi_end), psi_end
+        return np.clip(lanes.release_slope - np.arctan2(3.0, lanes.k), 0.0, psi_end)
 
 
 class AmplificationPeak:
@@ -274,31 +330,41 @@ class AmplificationPeak:
 
     @staticmethod
     def maxima(lanes: SpiralIntegrals, psi_end):
-        return np.zeros_like(psi_end), psi_end
+        return np.zeros_like(psi_end)
 
 
-def newton_in_bracket(function, low, high, iterations: int = 100):
+@cache
+def kronrod_nodes():
+    """The 21-point Gauss–Kronrod rule on [0, 1] (QUADPACK's qk21, Piessens et al. 1983): nodes as a
+    column, and the weights of the Kronrod rule and of its embedded 10-point Gauss rule as two columns."""
+    kronrod, gauss = np.zeros(21), np.zeros(21)
+    kronrod[10:], kronrod[:10] = KRONROD_21_WEIGHTS, KRONROD_21_WEIGHTS[:0:-1]
+    gauss[11::2], gauss[9::-2] = GAUSS_10_WEIGHTS, GAUSS_10_WEIGHTS
+    nodes = np.concatenate((-KRONROD_21_NODES[:0:-1], KRONROD_21_NODES))
+    return 0.5 * (nodes[:, None] + 1.0), 0.5 * np.stack((kronrod, gauss), axis=1)
+
+
+def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_TOLERANCE, iterations: int = 100):
     """Roots, lane by lane, of ``function(psi) -> (value, slope)`` in ``[low, high]``.
 
-    ``value`` must be positive at ``low`` and not positive at ``high``. Newton steps, with
-    bisection whenever a step would leave the bracket that every evaluation narrows; a lane
-    is done when its step or its bracket is below ``ROOT_TOLERANCE`` (relative), or its
-    value is 0, and stays where it is while the others go on.
+    ``value`` must be positive at ``low`` and not positive at ``high``. Newton steps from
+    ``start`` (where it is in the bracket; the middle elsewhere), with
+    bisection whenever a step would leave the bracket that every evaluation narrows, until on
+    every lane the step or the bracket is below ``tolerance`` (relative). A lane keeps
+    stepping while others go on: at its root Newton's step is nothing.
     """
     psi = 0.5 * (low + high)
-    done = np.zeros(psi.shape, dtype=bool)
+    if start is not None:
+        psi = np.where((low <= start) & (start <= high), start, psi)
     for _ in range(iterations):
         value, slope = function(psi)
         positive = value > 0.0
         low, high = np.where(positive, psi, low), np.where(positive, high, psi)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = psi - value / slope
-        small = (np.abs(newton - psi) <= ROOT_TOLERANCE * psi) | (value == 0.0)
-        inside = (low < newton) & (newton < high)
-        trial = np.where(inside, newton, np.where(small, psi, 0.5 * (low + high)))
-        psi = np.where(done, psi, trial)
-        done |= small | (high - low <= ROOT_TOLERANCE * psi)
-        if done.all():
+        converged = (np.abs(newton - psi) <= tolerance * psi) | (high - low <= tolerance * psi)
+        psi = np.where((low <= newton) & (newton <= high), newton, 0.5 * (low + high))
+        if converged.all():
             break
     return psi
 
@@ -307,7 +373,9 @@ def stop(lanes: SpiralIntegrals, stopping) -> np.ndarray:
     """``ψ`` at the end of the curved part [rad]: the stop on the lanes ``stopping`` (a mask), the foot on the others.
 
     The block stops where ``Q`` (of one sign with ``e^{mψ} Q``) reaches 0: after ``ψ = d``,
-    where it is falling, and before the foot ``ψ = β0``, where it is not positive.
+    where it is falling, and before the foot ``ψ = β0``, where it is not positive. Newton
+    starts from the root of ``Q``'s Taylor parabola at the bracket's low end, where ``Q > 0``
+    (from the bracket's middle, a stop soon after ``d`` took twice the steps).
     """
     psi_end = lanes.release_slope.copy()  # the foot, β = 0 (3.3)
     stops = np.flatnonzero(stopping)
@@ -319,94 +387,201 @@ def stop(lanes: SpiralIntegrals, stopping) -> np.ndarray:
             return state.centripetal, state.centripetal_slope
 
         low = np.clip(part.slope_excess, 0.0, part.release_slope)
-        psi_end[stops] = newton_in_bracket(centripetal, low, part.release_slope)
+        psi_end[stops] = newton_in_bracket(centripetal, low, part.release_slope, parabola_root(part.at(low)))
     return psi_end
+
+
+def parabola_root(state: SpiralState):
+    """``ψ`` where ``Q + Q' x + Q'' x² / 2`` (at ``state``, ``Q > 0``) first reaches 0; NaN if it does not.
+
+    ``Q'' = −2 (cos β + µ sin β) − m Q'``, the derivative of the equation of motion.
+    """
+    sine, cosine = state.slope_sine_cosine
+    q, q1 = state.centripetal, state.centripetal_slope
+    q2 = -2.0 * (cosine + state.lanes.mu * sine) - state.lanes.m * q1
+    with np.errstate(divide="ignore", invalid="ignore"):  # no real root: NaN, and Newton starts in the middle
+        return state.psi + 2.0 * q / (np.sqrt(q1 * q1 - 2.0 * q * q2) - q1)
 
 
 def travel_time(lanes: SpiralIntegrals, psi_end, speed_end):
     """``t = ∫ √(R_c / (g Q)) dψ`` [s] from the release to ``psi_end``, where the speed is ``speed_end``.
 
-    Each half from its own end: the second is the first half of the motion run backwards
-    from ``psi_end`` (:meth:`SpiralIntegrals.reversed`), so that ``Q`` near a stop, where it
-    is small, is not a difference of larger terms.
+    Three quadratures, each for the lanes the one before could not vouch for (its embedded
+    10-point Gauss rule differs from its 21-point Kronrod rule by more than ``QUADRATURE_TOLERANCE``):
+    the Kronrod rule over the whole travel (:func:`whole_time`); over each half from its own end
+    (:func:`half_time`), the second half as the motion run backwards from ``psi_end``
+    (:meth:`SpiralIntegrals.reversed`), so that ``Q`` near a stop is not a difference of larger
+    terms; and, for a slow start or arrival (near-singular), the oracle's 80 Gauss nodes a half.
     """
-    half = 0.5 * psi_end
-    return half_time(lanes, half) + half_time(lanes.reversed(psi_end, speed_end), half)
-
-
-def half_time(lanes: SpiralIntegrals, length):
-    """``∫ √(R_c / (g Q)) dψ`` [s] over the first ``length`` [rad] past the lanes' release.
-
-    ``ψ = L ((1 − λ) s + λ s²)``, ``s`` in [0, 1] by Gauss–Legendre, with ``λ`` such that
-    ``√(Q0 + Q0' ψ)`` is linear in ``s``: ``λ = 1 / (√r + √(1 + r))²``, ``r = Q0 / (Q0' L)``. At a
-    start from rest (or a stop) ``λ = 1``, the oracle's ``σ²`` that removes the inverse square
-    root; on a slow start it removes the near-singularity too (``v0`` = 1 cm/s lost 1.5e-6 to a
-    fixed ``σ²``); on a fast or decelerating start (``Q0' ≤ 0``) ``λ → 0``.
-    """
-    nodes, weights = half_time_nodes()
-    time = np.zeros_like(length)
-    for start in range(0, length.size, QUADRATURE_LANES):
-        chunk = slice(start, start + QUADRATURE_LANES)
-        part, end = lanes.take(chunk), length[chunk]
-        release = part.at(np.zeros_like(end))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(
-                release.centripetal_slope > 0.0, part.release_term / (release.centripetal_slope * end), np.inf
-            )
-        blend = 1.0 / (np.sqrt(ratio) + np.sqrt(1.0 + ratio)) ** 2
-        state = part.at(end * ((1.0 - blend) * nodes + blend * nodes * nodes))
-        integrand = np.sqrt(state.radius_of_curvature / (part.gravity * state.centripetal))
-        time[chunk] = end * np.sum(weights * ((1.0 - blend) + 2.0 * blend * nodes) * integrand, axis=0)
+    time, lanes_at_once = np.empty_like(psi_end), QUADRATURE_ELEMENTS // kronrod_nodes()[0].size
+    for start in range(0, psi_end.size, lanes_at_once):
+        chunk = slice(start, start + lanes_at_once)
+        time[chunk] = chunk_time(lanes.take(chunk), psi_end[chunk], speed_end[chunk])
     return time
 
 
-def largest(lanes: SpiralIntegrals, psi_end, peak):
-    """The largest value of ``peak`` on ``(0, psi_end]``, lane by lane (the release is :func:`finish`'s).
+def chunk_time(lanes: SpiralIntegrals, psi_end, speed_end):
+    """:func:`travel_time` of a chunk of lanes; of the halves, only one the Kronrod rule does not
+    vouch for is summed again by Gauss (a slow arrival's, mostly)."""
+    backwards = lanes.reversed(psi_end, speed_end)
+    time, error = whole_time(lanes, backwards, psi_end)
+    unsure = np.flatnonzero(~(error <= QUADRATURE_TOLERANCE * time))
+    if unsure.size:
+        half, halves = 0.5 * psi_end[unsure], []
+        for end in (lanes.take(unsure), backwards.take(unsure)):
+            kronrod, gauss = half_time(end, half, kronrod_nodes())
+            still = np.flatnonzero(~(np.abs(kronrod - gauss) <= 0.5 * QUADRATURE_TOLERANCE * time[unsure]))
+            kronrod[still] = gauss_time(end.take(still), half[still])
+            halves.append(kronrod)
+        time[unsure] = halves[0] + halves[1]
+    return time
 
-    Candidates: the ends of the part where the maxima are, the end of the travel, and the
-    root of the trend inside that part if it rises at one end and falls at the other.
+
+def gauss_time(lanes: SpiralIntegrals, length):
+    """:func:`half_time` by the oracle's 80 Gauss nodes, in chunks of lanes."""
+    time, lanes_at_once = np.empty_like(length), QUADRATURE_ELEMENTS // half_time_nodes()[0].size
+    for start in range(0, length.size, lanes_at_once):
+        chunk = slice(start, start + lanes_at_once)
+        time[chunk] = half_time(lanes.take(chunk), length[chunk], half_time_nodes())[0]
+    return time
+
+
+def end_blend(lanes: SpiralIntegrals, length):
+    """``λ = 1 / (√r + √(1 + r))²``, ``r = Q0 / (Q0' L)``, for an interval of ``length`` [rad] from the release.
+
+    ``ψ = L ((1 − λ) s + λ s²)`` makes ``√(Q0 + Q0' ψ)`` linear in ``s``. At a start from rest
+    (or a stop) ``λ = 1``, the oracle's ``σ²`` that removes the inverse square root; on a slow
+    start it removes the near-singularity too (``v0`` = 1 cm/s lost 1.5e-6 to a fixed ``σ²``);
+    on a fast or decelerating start (``Q0' ≤ 0``) ``λ → 0``.
     """
-    low, high = peak.maxima(lanes, psi_end)
-    ends = lanes.at(np.stack((low, high, psi_end)))
-    best = np.where(ends.psi > 0.0, peak.value(ends), -np.inf).max(axis=0)
-    trend, _ = peak.trend(ends)
-    inside = np.flatnonzero((trend[0] > 0.0) & (trend[1] < 0.0))
-    if inside.size:
-        part = lanes.take(inside)
-        root = newton_in_bracket(lambda psi: peak.trend(part.at(psi)), low[inside], high[inside])
-        best[inside] = np.maximum(best[inside], peak.value(part.at(root)))
+    slope = lanes.release_centripetal_slope
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(slope > 0.0, lanes.release_term / (slope * length), np.inf)
+    return 1.0 / (np.sqrt(ratio) + np.sqrt(1.0 + ratio)) ** 2
+
+
+def time_integrand(lanes: SpiralIntegrals, psi):
+    """``√(R_c / (g Q))`` [s] at ``psi`` [rad] past the release: ``dt/dψ``."""
+    state = lanes.at(psi)
+    return np.sqrt(state.radius_of_curvature / (lanes.gravity * state.centripetal))
+
+
+def whole_time(lanes: SpiralIntegrals, backwards: SpiralIntegrals, psi_end):
+    """The Kronrod rule's travel time [s] over ``[0, psi_end]``, and its difference from the Gauss rule's.
+
+    ``ψ = ψ_end h(s)`` with the cubic ``h`` of ``h(0) = 0``, ``h(1) = 1``, ``h'(0) = 1 − λ0`` and
+    ``h'(1) = 1 − λ1``, the :func:`end_blend` of either end (``backwards``: the motion run back
+    from ``psi_end``): each end's inverse square root is removed as :func:`half_time` removes it.
+    """
+    nodes, weights = kronrod_nodes()
+    start, end = 1.0 - end_blend(lanes, psi_end), 1.0 - end_blend(backwards, psi_end)
+    quadratic, cubic = 3.0 - 2.0 * start - end, start + end - 2.0
+    psi = psi_end * (((cubic * nodes + quadratic) * nodes + start) * nodes)
+    slope = psi_end * ((3.0 * cubic * nodes + 2.0 * quadratic) * nodes + start)
+    kronrod, gauss = weights.T @ (slope * time_integrand(lanes, psi))
+    return kronrod, np.abs(kronrod - gauss)
+
+
+def half_time(lanes: SpiralIntegrals, length, rule):
+    """``∫ √(R_c / (g Q)) dψ`` [s] over the first ``length`` [rad] past the lanes' release, by each
+    quadrature of ``rule`` (nodes on [0, 1] and a column of weights per quadrature): one row each.
+    ``ψ = L ((1 − λ) s + λ s²)``, ``λ`` the :func:`end_blend`.
+    """
+    nodes, weights = rule
+    blend = end_blend(lanes, length)
+    integrand = time_integrand(lanes, length * ((1.0 - blend) * nodes + blend * nodes * nodes))
+    return length * (weights.T @ (((1.0 - blend) + 2.0 * blend * nodes) * integrand))
+
+
+#: The peaks a result reports, in the order :func:`largest` returns them.
+PEAKS = (SpeedPeak, NormalPeak, AmplificationPeak)
+
+
+def largest(lanes: SpiralIntegrals, psi_end) -> list[np.ndarray]:
+    """The largest value of each of :data:`PEAKS` on ``(0, psi_end]``, lane by lane (the release is :func:`finish`'s).
+
+    Candidates: where the part with the maxima begins, the end of the travel, and the root of
+    the trend inside that part if it rises at one end and falls at the other. The roots of
+    all three peaks are found together, in one Newton iteration over their lanes.
+    """
+    lows = [peak.maxima(lanes, psi_end) for peak in PEAKS]
+    ends = lanes.at(np.stack((*lows, psi_end)))  # the low end of each peak's part, then the end of the travel
+    best, members, low, start = [], [], [], []
+    for row, peak in enumerate(PEAKS):
+        values, (trend, _) = peak.value(ends), peak.trend(ends)
+        best.append(np.maximum(np.where(lows[row] > 0.0, values[row], -np.inf), values[-1]))
+        members.append(np.flatnonzero((trend[row] > 0.0) & (trend[-1] < 0.0)))
+        (rise, fall), low_end = trend[(row, -1), :][:, members[-1]], lows[row][members[-1]]
+        low.append(low_end)
+        start.append(low_end + (psi_end[members[-1]] - low_end) * rise / (rise - fall))  # the secant's root
+    index = np.concatenate(members)
+    if index.size:
+        part, bounds = lanes.take(index), np.cumsum([0] + [member.size for member in members])
+        rows = [slice(start, stop) for start, stop in zip(bounds[:-1], bounds[1:])]
+
+        def trends(psi):
+            state = part.at(psi)
+            state.centripetal_slope  # computed for all the lanes at once, then shared out  # noqa: B018
+            value, slope = zip(*(peak.trend(state.rows(lanes)) for peak, lanes in zip(PEAKS, rows)))
+            return np.concatenate(value), np.concatenate(slope)
+
+        roots = newton_in_bracket(trends, np.concatenate(low), psi_end[index], np.concatenate(start), PEAK_TOLERANCE)
+        roots = part.at(roots)
+        for peak, lanes, member, values in zip(PEAKS, rows, members, best):
+            values[member] = np.maximum(values[member], peak.value(roots.rows(lanes)))
     return best
 
 
-def solve_spirals(problems) -> list:
-    """Released Coulomb problems on log-spirals, in lockstep: a :class:`~.runout.Runout` each."""
-    lanes = SpiralIntegrals.of(problems)
+def spiral_columns(lanes: SpiralIntegrals) -> dict:
+    """What the first integral gives on the curved part of released lanes: :func:`finish`'s keywords, as arrays."""
     foot = lanes.at(lanes.release_slope)  # β = 0 (3.3)
     reached_foot = foot.centripetal > 0.0
     psi_end = stop(lanes, ~reached_foot)
     v_foot = np.sqrt(np.maximum(foot.speed_squared, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):  # a lane that stops at its release has no time
         t_end = np.where(psi_end > 0.0, travel_time(lanes, psi_end, np.where(reached_foot, v_foot, 0.0)), 0.0)
-    return runouts(
-        problems,
-        reached_foot=reached_foot,
-        v_foot=v_foot,
-        v_max=np.sqrt(np.maximum(largest(lanes, psi_end, SpeedPeak), 0.0)),
-        t_end=t_end,
-        s_curve=lanes.arc_length(psi_end),
-        peak_amplification=largest(lanes, psi_end, AmplificationPeak),
-        peak_normal=largest(lanes, psi_end, NormalPeak),
-    )
+    speed_squared, normal, amplification = largest(lanes, psi_end)
+    return {
+        "reached_foot": reached_foot,
+        "v_foot": v_foot,
+        "v_max": np.sqrt(np.maximum(speed_squared, 0.0)),
+        "t_end": t_end,
+        "s_curve": lanes.arc_length(psi_end),
+        "peak_amplification": amplification,
+        "peak_normal": normal,
+    }
 
 
-def solve_planes(problems) -> list:
-    """Released Coulomb problems on planar inclines: constant acceleration, in closed form."""
-    slope = np.array([problem.track.slope_angle for problem in problems], dtype=float)
-    length = np.array([problem.track.length for problem in problems], dtype=float)
-    mu = np.array([problem.friction.mu for problem in problems], dtype=float)
-    gravity = np.array([problem.gravity for problem in problems], dtype=float)
-    v0 = np.array([problem.release_speed for problem in problems], dtype=float)
-    acceleration = gravity * (np.sin(slope) - mu * np.cos(slope))
+def solve_spirals(problems) -> list:
+    """Released Coulomb problems on log-spirals, in lockstep: a :class:`~.runout.Runout` each."""
+    return runouts(problems, **spiral_columns(SpiralIntegrals.of(problems)))
+
+
+@dataclass(frozen=True)
+class PlaneMotions(Lanes):
+    """Coulomb blocks on planar inclines, one lane per problem; arrays over the lanes."""
+
+    slope: np.ndarray  #: the incline's slope [rad]
+    length: np.ndarray  #: its length [m]
+    mu: np.ndarray  #: Coulomb coefficient µ
+    gravity: np.ndarray  #: g [m/s²]
+    release_speed: np.ndarray  #: v0 [m/s]
+
+    @classmethod
+    def of(cls, problems) -> PlaneMotions:
+        return cls(
+            np.array([problem.track.slope_angle for problem in problems], dtype=float),
+            np.array([problem.track.length for problem in problems], dtype=float),
+            np.array([problem.friction.mu for problem in problems], dtype=float),
+            np.array([problem.gravity for problem in problems], dtype=float),
+            np.array([problem.release_speed for problem in problems], dtype=float),
+        )
+
+
+def plane_columns(lanes: PlaneMotions) -> dict:
+    """Constant acceleration, in closed form: :func:`finish`'s keywords, as arrays."""
+    slope, length, v0 = lanes.slope, lanes.length, lanes.release_speed
+    acceleration = lanes.gravity * (np.sin(slope) - lanes.mu * np.cos(slope))
     with np.errstate(divide="ignore", invalid="ignore"):  # no stop where the block does not decelerate
         stop_distance = np.where(acceleration < 0.0, v0 * v0 / (-2.0 * acceleration), np.inf)
         stop_time = v0 / -acceleration
@@ -414,16 +589,20 @@ def solve_planes(problems) -> list:
     v_end = np.where(reached_foot, np.sqrt(np.maximum(v0 * v0 + 2.0 * acceleration * length, 0.0)), 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         foot_time = 2.0 * length / (v0 + v_end)  # (v_end − v0) / a without the cancellation
-    return runouts(
-        problems,
-        reached_foot=reached_foot,
-        v_foot=v_end,
-        v_max=np.maximum(v0, v_end),
-        t_end=np.where(reached_foot, foot_time, stop_time),
-        s_curve=np.where(reached_foot, length, stop_distance),
-        peak_amplification=np.ones_like(slope),
-        peak_normal=np.cos(slope),
-    )
+    return {
+        "reached_foot": reached_foot,
+        "v_foot": v_end,
+        "v_max": np.maximum(v0, v_end),
+        "t_end": np.where(reached_foot, foot_time, stop_time),
+        "s_curve": np.where(reached_foot, length, stop_distance),
+        "peak_amplification": np.ones_like(slope),
+        "peak_normal": np.cos(slope),
+    }
+
+
+def solve_planes(problems) -> list:
+    """Released Coulomb problems on planar inclines: a :class:`~.runout.Runout` each."""
+    return runouts(problems, **plane_columns(PlaneMotions.of(problems)))
 
 
 def runouts(problems, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_amplification, peak_normal) -> list:
@@ -464,6 +643,24 @@ LANE_SOLVERS = {
     ProfileTrack: solve_profiles,
     (PlaneTrack, Voellmy): lambda problems: [SOLVERS[PlaneTrack, Voellmy](problem) for problem in problems],
 }
+
+
+#: The lanes and their columns of each track family whose µ sweeps need no problem per value.
+SWEPT = {SpiralTrack: (SpiralIntegrals, spiral_columns), PlaneTrack: (PlaneMotions, plane_columns)}
+
+
+def swept_columns(problem, mu) -> dict | None:
+    """:func:`finish`'s keywords as arrays for ``problem`` released at each friction coefficient of ``mu``;
+    None if its track family has no such form (the caller solves a problem per value).
+
+    Raises ``ValueError`` as :func:`~.exact.exact_solver` does for a problem the first integral cannot solve.
+    """
+    solver = exact_solver(problem, LANE_SOLVERS)
+    family = SWEPT.get(type(problem.track))
+    if family is None or solver not in (solve_spirals, solve_planes):  # a profile, Voellmy's law on a plane
+        return None
+    lanes, columns = family
+    return columns(lanes.swept(problem, mu))
 
 
 def solve_exact(problems) -> list:
