@@ -279,22 +279,33 @@ def worst_relative_difference(results, problems) -> float:
 
 def exact_sweep_benchmark(values=1000):
     """issue 14: a 1000-value µ sweep by the exact first integral in lockstep, through the API,
-    against a loop of solve_ivp(DOP853, rtol=1e-8) with foot and stop events."""
+    against a loop of solve_ivp(DOP853, rtol=1e-8) with foot and stop events.
+
+    The sweep is computed as columns and its Results made when read: timed with the columns
+    of H/L, L and v_foot read, and again with every Result made (a list of 1000).
+    """
     case = runout.read_cases(str(CASES / "example2-frictional-spiral.yaml"))[0]
     mus = np.linspace(0.01, 0.95, values)
     print(f"\nExact sweep of {values} values of µ on Example 2 (k = 0.3, β0 = 45°), through runout.sweep_mu")
     problems = [with_friction_coefficient(case, float(mu)).problem for mu in mus]
-    lockstep, loop = [], []
-    for _ in range(5):  # interleaved, so that both see the same machine
-        lockstep.append(median_seconds(lambda: runout.sweep_mu(case, mus, method="exact"), repeats=15))
+
+    def columns():
+        sweep = runout.sweep_mu(case, mus, method="exact")
+        return [sweep.column(key) for key in ("H_over_L", "L", "v_foot")]
+
+    lockstep, results, loop = [], [], []
+    for _ in range(5):  # interleaved, so that all see the same machine
+        lockstep.append(median_seconds(columns, repeats=31))
+        results.append(median_seconds(lambda: list(runout.sweep_mu(case, mus, method="exact")), repeats=7))
         start = time.perf_counter()
         for problem in problems:
             scipy_along_track(problem)
         loop.append(time.perf_counter() - start)
-    lockstep, loop = statistics.median(lockstep), statistics.median(loop)
-    print(f"runout.sweep_mu(method='exact'), lockstep first integral: {lockstep * 1e3:8.2f} ms (median of 5 × 15)")
+    lockstep, results, loop = (statistics.median(times) for times in (lockstep, results, loop))
+    print(f"runout.sweep_mu(method='exact'), columns H/L, L, v_foot: {lockstep * 1e3:8.2f} ms (median of 5 × 31)")
+    print(f"the same with its 1000 Result objects made (list(sweep)):  {results * 1e3:8.2f} ms (median of 5 × 7)")
     print(f"loop of scipy DOP853 rtol=1e-8 with foot and stop events:  {loop * 1e3:8.1f} ms (median of 5)")
-    print(f"speed-up: {loop / lockstep:.0f}x (target: at least 300x)")
+    print(f"speed-up: {loop / lockstep:.0f}x (target: at least 300x); with the Results made: {loop / results:.0f}x")
     worst = worst_relative_difference(runout.sweep_mu(case, mus, method="exact"), problems)
     print(f"worst relative difference of any result from the scalar exact oracle: {worst:.1e}")
 

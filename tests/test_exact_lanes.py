@@ -293,8 +293,8 @@ def test_a_group_that_fails_is_solved_again_one_problem_at_a_time(monkeypatch):
     runs = solve_exact(problems)
     assert calls == [4, 1, 1, 1, 1]
     assert isinstance(runs[2], RuntimeError)
-    for index in (0, 1, 3):
-        assert_allclose(runs[index].t_stop, simulate_exact(problems[index]).t_stop, rtol=1e-12)
+    for index in (0, 1, 3):  # each as if it were solved alone
+        assert runs[index] == solve_spirals([problems[index]])[0]
 
 
 def test_without_the_curvature_term_a_spiral_is_refused_and_a_plane_is_solved():
@@ -386,15 +386,13 @@ def test_the_travel_time_is_that_of_320_gauss_nodes_a_half_on_random_lanes(monke
         + exact_lanes.half_time(backwards.take(chunk), half[chunk], rule)[0]
         for chunk in (slice(start, start + 100) for start in range(0, psi_end.size, 100))
     ])  # fmt: skip
-    used = {"half_time": 0, "gauss_time": 0}
-    for name in used:
-        function = getattr(exact_lanes, name)
+    used, half_time = {21: 0, 80: 0}, exact_lanes.half_time  # lanes × halves by each rule
 
-        def counted(end, length, *rule, function=function, name=name):
-            used[name] += length.size
-            return function(end, length, *rule)
+    def counted(ends, length, rule):
+        used[rule[0].size] += length.size
+        return half_time(ends, length, rule)
 
-        monkeypatch.setattr(exact_lanes, name, counted)
+    monkeypatch.setattr(exact_lanes, "half_time", counted)
     time = exact_lanes.travel_time(lanes, psi_end, speed_end)
     assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_lanes.QUADRATURE_TOLERANCE
-    assert psi_end.size > 16_000 and used["half_time"] > 2000 and used["gauss_time"] > 200
+    assert psi_end.size > 16_000 and used[21] > 4000 and used[80] > 400

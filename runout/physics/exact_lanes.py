@@ -82,11 +82,14 @@ GAUSS_10_WEIGHTS = np.array([
 
 def take_cached(source, target, lanes):
     """``target``, with the lanes ``lanes`` of what ``source`` has cached: its cached properties
-    (which live in its ``__dict__``), arrays or tuples of arrays over the lanes on the last axis."""
+    (which live in its ``__dict__``) that are arrays, or tuples of arrays, over the lanes on the last axis."""
     for name, value in vars(source).items():
-        if name not in target.__dict__:
-            sliced = tuple(item[..., lanes] for item in value) if isinstance(value, tuple) else value[..., lanes]
-            target.__dict__[name] = sliced
+        if name in target.__dict__:
+            continue
+        if isinstance(value, tuple):
+            target.__dict__[name] = tuple(item[..., lanes] for item in value)
+        elif isinstance(value, np.ndarray):
+            target.__dict__[name] = value[..., lanes]
     return target
 
 
@@ -96,6 +99,12 @@ class Lanes:
     def take(self, lanes):
         """The lanes ``lanes`` (indices or a slice) only, with what is cached already."""
         return take_cached(self, type(self)(*(getattr(self, field.name)[lanes] for field in fields(self))), lanes)
+
+    def joined(self, other):
+        """These lanes, then those of ``other``."""
+        return type(self)(
+            *(np.concatenate((getattr(self, field.name), getattr(other, field.name))) for field in fields(self))
+        )
 
     @classmethod
     def swept(cls, problem, mu):
@@ -147,6 +156,11 @@ class SpiralIntegrals(Lanes):
         m, sine, cosine = self.m, np.sin(self.slope_excess), np.cos(self.slope_excess)
         scale = 2.0 * np.hypot(1.0, self.mu) / (1.0 + m * m)
         return scale * (sine - m * cosine), scale * (cosine + m * sine)
+
+    @cached_property
+    def from_rest(self) -> bool:
+        """Whether every lane starts from rest (``Q0 = 0``: no release term to add)."""
+        return not self.release_term.any()
 
     @cached_property
     def release_centripetal_slope(self) -> np.ndarray:
@@ -213,7 +227,7 @@ class SpiralState:
         sine, versine = self._swept
         exponent = -lanes.m * self.psi
         forced = a1 * sine - a2 * (versine + np.expm1(exponent))
-        return np.exp(exponent) * lanes.release_term + forced
+        return forced if lanes.from_rest else np.exp(exponent) * lanes.release_term + forced
 
     @cached_property
     def slope_sine_cosine(self) -> tuple[np.ndarray, np.ndarray]:
@@ -413,37 +427,32 @@ def travel_time(lanes: SpiralIntegrals, psi_end, speed_end):
     (:meth:`SpiralIntegrals.reversed`), so that ``Q`` near a stop is not a difference of larger
     terms; and, for a slow start or arrival (near-singular), the oracle's 80 Gauss nodes a half.
     """
-    time, lanes_at_once = np.empty_like(psi_end), QUADRATURE_ELEMENTS // kronrod_nodes()[0].size
-    for start in range(0, psi_end.size, lanes_at_once):
-        chunk = slice(start, start + lanes_at_once)
-        time[chunk] = chunk_time(lanes.take(chunk), psi_end[chunk], speed_end[chunk])
-    return time
-
-
-def chunk_time(lanes: SpiralIntegrals, psi_end, speed_end):
-    """:func:`travel_time` of a chunk of lanes; of the halves, only one the Kronrod rule does not
-    vouch for is summed again by Gauss (a slow arrival's, mostly)."""
     backwards = lanes.reversed(psi_end, speed_end)
-    time, error = whole_time(lanes, backwards, psi_end)
-    unsure = np.flatnonzero(~(error <= QUADRATURE_TOLERANCE * time))
-    if unsure.size:
-        half, halves = 0.5 * psi_end[unsure], []
-        for end in (lanes.take(unsure), backwards.take(unsure)):
-            kronrod, gauss = half_time(end, half, kronrod_nodes())
-            still = np.flatnonzero(~(np.abs(kronrod - gauss) <= 0.5 * QUADRATURE_TOLERANCE * time[unsure]))
-            kronrod[still] = gauss_time(end.take(still), half[still])
-            halves.append(kronrod)
-        time[unsure] = halves[0] + halves[1]
-    return time
+    kronrod, gauss = in_chunks(whole_time, kronrod_nodes(), lanes, backwards, psi_end)
+    unsure = np.flatnonzero(~(np.abs(kronrod - gauss) <= QUADRATURE_TOLERANCE * kronrod))
+    if unsure.size:  # each half from its own end, both ends' lanes in one array
+        ends, half = lanes.take(unsure).joined(backwards.take(unsure)), np.tile(0.5 * psi_end[unsure], 2)
+        halves, gauss = in_chunks(half_time, kronrod_nodes(), ends, half)
+        still = np.flatnonzero(~(np.abs(halves - gauss) <= 0.5 * QUADRATURE_TOLERANCE * np.tile(kronrod[unsure], 2)))
+        halves[still] = in_chunks(half_time, half_time_nodes(), ends.take(still), half[still])[0]
+        kronrod[unsure] = halves[: unsure.size] + halves[unsure.size :]
+    return kronrod
 
 
-def gauss_time(lanes: SpiralIntegrals, length):
-    """:func:`half_time` by the oracle's 80 Gauss nodes, in chunks of lanes."""
-    time, lanes_at_once = np.empty_like(length), QUADRATURE_ELEMENTS // half_time_nodes()[0].size
-    for start in range(0, length.size, lanes_at_once):
-        chunk = slice(start, start + lanes_at_once)
-        time[chunk] = half_time(lanes.take(chunk), length[chunk], half_time_nodes())[0]
-    return time
+def in_chunks(quadrature, rule, *arguments):
+    """``quadrature(*arguments, rule)`` in chunks of lanes of at most ``QUADRATURE_ELEMENTS`` nodes × lanes,
+    joined; the arguments are lanes or arrays over the lanes."""
+    count, size = arguments[-1].size, max(1, QUADRATURE_ELEMENTS // rule[0].size)
+    if count <= size:
+        return quadrature(*arguments, rule)
+    chunks = [slice(start, start + size) for start in range(0, count, size)]
+    return np.concatenate(
+        [
+            quadrature(*(item.take(chunk) if isinstance(item, Lanes) else item[chunk] for item in arguments), rule)
+            for chunk in chunks
+        ],
+        axis=-1,
+    )
 
 
 def end_blend(lanes: SpiralIntegrals, length):
@@ -461,25 +470,23 @@ def end_blend(lanes: SpiralIntegrals, length):
 
 
 def time_integrand(lanes: SpiralIntegrals, psi):
-    """``√(R_c / (g Q))`` [s] at ``psi`` [rad] past the release: ``dt/dψ``."""
-    state = lanes.at(psi)
-    return np.sqrt(state.radius_of_curvature / (lanes.gravity * state.centripetal))
+    """``√(R_c / (g Q))`` [s] at ``psi`` [rad] past the release: ``dt/dψ``, with ``R_c = R_c0 e^{kψ}`` (3.5)."""
+    return np.sqrt(np.exp(lanes.k * psi) * (lanes.release_radius / lanes.gravity) / lanes.at(psi).centripetal)
 
 
-def whole_time(lanes: SpiralIntegrals, backwards: SpiralIntegrals, psi_end):
-    """The Kronrod rule's travel time [s] over ``[0, psi_end]``, and its difference from the Gauss rule's.
+def whole_time(lanes: SpiralIntegrals, backwards: SpiralIntegrals, psi_end, rule):
+    """The travel time [s] over ``[0, psi_end]`` by each quadrature of ``rule`` (as :func:`half_time`).
 
     ``ψ = ψ_end h(s)`` with the cubic ``h`` of ``h(0) = 0``, ``h(1) = 1``, ``h'(0) = 1 − λ0`` and
     ``h'(1) = 1 − λ1``, the :func:`end_blend` of either end (``backwards``: the motion run back
     from ``psi_end``): each end's inverse square root is removed as :func:`half_time` removes it.
     """
-    nodes, weights = kronrod_nodes()
+    nodes, weights = rule
     start, end = 1.0 - end_blend(lanes, psi_end), 1.0 - end_blend(backwards, psi_end)
-    quadratic, cubic = 3.0 - 2.0 * start - end, start + end - 2.0
-    psi = psi_end * (((cubic * nodes + quadratic) * nodes + start) * nodes)
-    slope = psi_end * ((3.0 * cubic * nodes + 2.0 * quadratic) * nodes + start)
-    kronrod, gauss = weights.T @ (slope * time_integrand(lanes, psi))
-    return kronrod, np.abs(kronrod - gauss)
+    linear, quadratic, cubic = psi_end * start, psi_end * (3.0 - 2.0 * start - end), psi_end * (start + end - 2.0)
+    psi = ((cubic * nodes + quadratic) * nodes + linear) * nodes
+    slope = ((3.0 * cubic) * nodes + 2.0 * quadratic) * nodes + linear
+    return weights.T @ (slope * time_integrand(lanes, psi))
 
 
 def half_time(lanes: SpiralIntegrals, length, rule):
