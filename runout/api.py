@@ -136,13 +136,14 @@ def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Setting
 
 
 def _swept_runs(case: Case, mus: np.ndarray):
-    """The exact runs of ``case`` at each µ as columns; None where they have no such form
-    (a profile, Voellmy's law, a case the first integral refuses: each value then fails alone)."""
+    """The exact runs of ``case`` at each µ as columns; None where they have no such form (a
+    profile, Voellmy's law, a case the first integral refuses) or where computing them fails:
+    the values are then solved one by one, each failing alone."""
     from .physics.swept import SweptRuns
 
     try:
         return SweptRuns.of(case.problem, mus)
-    except ValueError:
+    except Exception:  # noqa: BLE001 - a bug met by one value: one by one, only that value fails
         return None
 
 

@@ -46,9 +46,10 @@ from .spiral import NEGLIGIBLE_K
 from .tracks import PlaneTrack, SpiralTrack
 from .voellmy import Voellmy
 
-#: Nodes × lanes of a quadrature evaluated in one array: arrays of 80 kB stay in cache (the
-#: integrand on 1000 lanes × 21 nodes took 0.53 ms in one array and 0.40 ms in chunks of 512).
-QUADRATURE_ELEMENTS = 10_000
+#: Nodes × lanes of a quadrature evaluated in one array at most: arrays of up to 100 kB stay in
+#: cache (the integrand on 1000 lanes × 21 nodes took 0.53 ms in one array, 0.40 ms in two; the
+#: travel time of the 1000-µ sweep was fastest from 11,000 to 14,000).
+QUADRATURE_ELEMENTS = 12_000
 #: A lane's travel time is the 21-point Kronrod rule's if its embedded 10-point Gauss rule agrees
 #: to this, relative (the Kronrod rule is then good to 1e-11 on 20,000 random lanes).
 QUADRATURE_TOLERANCE = 1e-11
@@ -80,16 +81,16 @@ GAUSS_10_WEIGHTS = np.array([
 ])  # fmt: skip
 
 
-def take_cached(source, target, lanes):
-    """``target``, with the lanes ``lanes`` of what ``source`` has cached: its cached properties
-    (which live in its ``__dict__``) that are arrays, or tuples of arrays, over the lanes on the last axis."""
+def take_cached(source, target, index):
+    """``target``, with ``[index]`` of what ``source`` has cached: its cached properties (which
+    live in its ``__dict__``) that are arrays, or tuples of arrays."""
     for name, value in vars(source).items():
         if name in target.__dict__:
             continue
         if isinstance(value, tuple):
-            target.__dict__[name] = tuple(item[..., lanes] for item in value)
+            target.__dict__[name] = tuple(item[index] for item in value)
         elif isinstance(value, np.ndarray):
-            target.__dict__[name] = value[..., lanes]
+            target.__dict__[name] = value[index]
     return target
 
 
@@ -98,7 +99,9 @@ class Lanes:
 
     def take(self, lanes):
         """The lanes ``lanes`` (indices or a slice) only, with what is cached already."""
-        return take_cached(self, type(self)(*(getattr(self, field.name)[lanes] for field in fields(self))), lanes)
+        return take_cached(
+            self, type(self)(*(getattr(self, field.name)[lanes] for field in fields(self))), (..., lanes)
+        )
 
     def joined(self, other):
         """These lanes, then those of ``other``."""
@@ -206,9 +209,11 @@ class SpiralState:
     lanes: SpiralIntegrals
     psi: np.ndarray
 
-    def rows(self, lanes: slice) -> SpiralState:
-        """The lanes ``lanes`` of this state, with what it has computed so far."""
-        return take_cached(self, SpiralState(self.lanes.take(lanes), self.psi[..., lanes]), lanes)
+    def rows(self) -> list[SpiralState]:
+        """The rows of a state whose ``psi`` has rows of the same lanes (one for each of :data:`PEAKS`),
+        each with the motion and the slope computed for all the rows at once."""
+        self.centripetal_slope, self.radius_of_curvature  # noqa: B018
+        return [take_cached(self, SpiralState(self.lanes, psi), row) for row, psi in enumerate(self.psi)]
 
     @cached_property
     def _swept(self) -> tuple[np.ndarray, np.ndarray]:
@@ -440,11 +445,13 @@ def travel_time(lanes: SpiralIntegrals, psi_end, speed_end):
 
 
 def in_chunks(quadrature, rule, *arguments):
-    """``quadrature(*arguments, rule)`` in chunks of lanes of at most ``QUADRATURE_ELEMENTS`` nodes × lanes,
-    joined; the arguments are lanes or arrays over the lanes."""
-    count, size = arguments[-1].size, max(1, QUADRATURE_ELEMENTS // rule[0].size)
-    if count <= size:
+    """``quadrature(*arguments, rule)`` in chunks of lanes of equal size, each of about
+    ``QUADRATURE_ELEMENTS`` nodes × lanes at most, joined; the arguments are lanes or arrays over the lanes."""
+    count = arguments[-1].size
+    chunks = -(-count * rule[0].size // QUADRATURE_ELEMENTS)  # rounded up
+    if chunks <= 1:
         return quadrature(*arguments, rule)
+    size = -(-count // chunks)
     chunks = [slice(start, start + size) for start in range(0, count, size)]
     return np.concatenate(
         [
@@ -509,33 +516,29 @@ def largest(lanes: SpiralIntegrals, psi_end) -> list[np.ndarray]:
 
     Candidates: where the part with the maxima begins, the end of the travel, and the root of
     the trend inside that part if it rises at one end and falls at the other. The roots of
-    all three peaks are found together, in one Newton iteration over their lanes.
+    all three peaks are found together, row ``p`` of a (3, lanes) array that of peak ``p``:
+    one Newton iteration (on a lane without a root, the bracket is a point from the start).
     """
-    lows = [peak.maxima(lanes, psi_end) for peak in PEAKS]
-    ends = lanes.at(np.stack((*lows, psi_end)))  # the low end of each peak's part, then the end of the travel
-    best, members, low, start = [], [], [], []
-    for row, peak in enumerate(PEAKS):
-        values, (trend, _) = peak.value(ends), peak.trend(ends)
-        best.append(np.maximum(np.where(lows[row] > 0.0, values[row], -np.inf), values[-1]))
-        members.append(np.flatnonzero((trend[row] > 0.0) & (trend[-1] < 0.0)))
-        (rise, fall), low_end = trend[(row, -1), :][:, members[-1]], lows[row][members[-1]]
-        low.append(low_end)
-        start.append(low_end + (psi_end[members[-1]] - low_end) * rise / (rise - fall))  # the secant's root
-    index = np.concatenate(members)
-    if index.size:
-        part, bounds = lanes.take(index), np.cumsum([0] + [member.size for member in members])
-        rows = [slice(start, stop) for start, stop in zip(bounds[:-1], bounds[1:])]
+    low = np.stack([peak.maxima(lanes, psi_end) for peak in PEAKS])
+    at_low, at_end = lanes.at(low).rows(), lanes.at(psi_end)
+    rise = np.stack([peak.trend(state)[0] for peak, state in zip(PEAKS, at_low)])
+    fall = np.stack([peak.trend(at_end)[0] for peak in PEAKS])
+    best = [
+        np.maximum(np.where(low[row] > 0.0, peak.value(at_low[row]), -np.inf), peak.value(at_end))
+        for row, peak in enumerate(PEAKS)
+    ]
+    inside = (rise > 0.0) & (fall < 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        start = low + (psi_end - low) * rise / (rise - fall)  # the secant's root
 
-        def trends(psi):
-            state = part.at(psi)
-            state.centripetal_slope  # computed for all the lanes at once, then shared out  # noqa: B018
-            value, slope = zip(*(peak.trend(state.rows(lanes)) for peak, lanes in zip(PEAKS, rows)))
-            return np.concatenate(value), np.concatenate(slope)
+    def trends(psi):
+        value, slope = zip(*(peak.trend(state) for peak, state in zip(PEAKS, lanes.at(psi).rows())))
+        return np.stack(value), np.stack(slope)
 
-        roots = newton_in_bracket(trends, np.concatenate(low), psi_end[index], np.concatenate(start), PEAK_TOLERANCE)
-        roots = part.at(roots)
-        for peak, lanes, member, values in zip(PEAKS, rows, members, best):
-            values[member] = np.maximum(values[member], peak.value(roots.rows(lanes)))
+    if inside.any():
+        roots = lanes.at(newton_in_bracket(trends, low, np.where(inside, psi_end, low), start, PEAK_TOLERANCE))
+        for row, (peak, state) in enumerate(zip(PEAKS, roots.rows())):
+            best[row] = np.where(inside[row], np.maximum(best[row], peak.value(state)), best[row])
     return best
 
 
@@ -660,9 +663,12 @@ def swept_columns(problem, mu) -> dict | None:
     """:func:`finish`'s keywords as arrays for ``problem`` released at each friction coefficient of ``mu``;
     None if its track family has no such form (the caller solves a problem per value).
 
-    Raises ``ValueError`` as :func:`~.exact.exact_solver` does for a problem the first integral cannot solve.
+    None too for a problem the first integral cannot solve (:func:`~.exact.exact_solver` says why).
     """
-    solver = exact_solver(problem, LANE_SOLVERS)
+    try:
+        solver = exact_solver(problem, LANE_SOLVERS)
+    except ValueError:
+        return None
     family = SWEPT.get(type(problem.track))
     if family is None or solver not in (solve_spirals, solve_planes):  # a profile, Voellmy's law on a plane
         return None
