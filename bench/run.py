@@ -30,6 +30,7 @@ from runout.physics.runout import Problem, simulate_curvature  # noqa: E402
 from runout.physics.tracks import SpiralTrack  # noqa: E402
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
+PEAK_COLUMNS = ("v_max", "peak_amplification", "peak_N_over_W")
 SPIRALS = {
     "Example 2 (k=0.3, 45°, µ=0.3)": (200.0, 0.3, 45.0, 0.3),
     "Example 1 (circle, 90°, µ=0)": (100.0, 0.0, 90.0, 0.0),
@@ -281,31 +282,39 @@ def exact_sweep_benchmark(values=1000):
     """issue 14: a 1000-value µ sweep by the exact first integral in lockstep, through the API,
     against a loop of solve_ivp(DOP853, rtol=1e-8) with foot and stop events.
 
-    The sweep is computed as columns and its Results made when read: timed with the columns
-    of H/L, L and v_foot read, and again with every Result made (a list of 1000).
+    The sweep is computed as columns, the peaks when first read, the Results when read. Timed
+    three ways: reading what the scipy loop gives (the motion to the foot or the stop, its time,
+    v_foot) with L and H/L; reading every column, the peaks too; and making every Result.
     """
     case = runout.read_cases(str(CASES / "example2-frictional-spiral.yaml"))[0]
     mus = np.linspace(0.01, 0.95, values)
     print(f"\nExact sweep of {values} values of µ on Example 2 (k = 0.3, β0 = 45°), through runout.sweep_mu")
     problems = [with_friction_coefficient(case, float(mu)).problem for mu in mus]
+    motion = ("v_foot", "t_stop", "L", "H_over_L")
 
-    def columns():
+    def columns(keys):
         sweep = runout.sweep_mu(case, mus, method="exact")
-        return [sweep.column(key) for key in ("H_over_L", "L", "v_foot")]
+        return [sweep.column(key) for key in keys]
 
-    lockstep, results, loop = [], [], []
+    ways = {
+        "columns v_foot, t_stop, L, H/L": (lambda: columns(motion), 31),
+        "every column, the peaks too": (lambda: columns(motion + PEAK_COLUMNS), 31),
+        "its 1000 Result objects (list(sweep))": (lambda: list(runout.sweep_mu(case, mus, method="exact")), 7),
+    }
+    times, loop = {way: [] for way in ways}, []
     for _ in range(5):  # interleaved, so that all see the same machine
-        lockstep.append(median_seconds(columns, repeats=31))
-        results.append(median_seconds(lambda: list(runout.sweep_mu(case, mus, method="exact")), repeats=7))
+        for way, (run, repeats) in ways.items():
+            times[way].append(median_seconds(run, repeats))
         start = time.perf_counter()
         for problem in problems:
             scipy_along_track(problem)
         loop.append(time.perf_counter() - start)
-    lockstep, results, loop = (statistics.median(times) for times in (lockstep, results, loop))
-    print(f"runout.sweep_mu(method='exact'), columns H/L, L, v_foot: {lockstep * 1e3:8.2f} ms (median of 5 × 31)")
-    print(f"the same with its 1000 Result objects made (list(sweep)):  {results * 1e3:8.2f} ms (median of 5 × 7)")
-    print(f"loop of scipy DOP853 rtol=1e-8 with foot and stop events:  {loop * 1e3:8.1f} ms (median of 5)")
-    print(f"speed-up: {loop / lockstep:.0f}x (target: at least 300x); with the Results made: {loop / results:.0f}x")
+    loop = statistics.median(loop)
+    print(f"loop of scipy DOP853 rtol=1e-8 with foot and stop events: {loop * 1e3:8.1f} ms (median of 5)")
+    for way, measured in times.items():
+        median = statistics.median(measured)
+        print(f"runout.sweep_mu(method='exact'), {way:38s} {median * 1e3:6.2f} ms: {loop / median:4.0f}x")
+    print("target: at least 300x")
     worst = worst_relative_difference(runout.sweep_mu(case, mus, method="exact"), problems)
     print(f"worst relative difference of any result from the scalar exact oracle: {worst:.1e}")
 

@@ -89,7 +89,7 @@ class SweptSweep(Sweep):
 
 def _swept_column(runs: SweptRuns, key: str):
     """The column ``key`` of ``runs``; None for a key that is not computed as a column."""
-    if key in FIELDS or key in ("mu", "released", "reached_foot", "unbounded", "H", "L", "H_over_L"):
+    if key in FIELDS or key in ("mu", "released", "reached_foot", "unbounded", "H", "L", "H_over_L", "past_foot"):
         return np.broadcast_to(getattr(runs, key), runs.mu.shape)
     if key in ("phi_deg", "heim_angle_deg"):
         return np.degrees(np.arctan(runs.mu))

@@ -109,9 +109,9 @@ def test_a_value_the_first_integral_fails_fails_alone(monkeypatch):
     columns = exact_lanes.spiral_columns
 
     def broken(lanes):
-        found = columns(lanes)
-        found["t_end"][1] = math.nan
-        return found
+        motion, peaks = columns(lanes)
+        motion["t_end"][1] = math.nan
+        return motion, peaks
 
     monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, broken))
     case = read("example2-frictional-spiral")
@@ -146,3 +146,14 @@ def test_a_sweep_over_any_key_has_columns_and_refusals_in_place():
     assert isinstance(swept[1], runout.CaseError)
     assert swept.column("xi")[[0, 2]].tolist() == [200.0, 500.0] and np.isnan(swept.column("xi")[1])
     assert swept.column("released").tolist() == [True, False, True]
+
+
+def test_the_peaks_of_an_exact_sweep_are_computed_once_when_first_read(monkeypatch):
+    calls, largest = [], exact_lanes.largest
+    monkeypatch.setattr(exact_lanes, "largest", lambda *args: calls.append(1) or largest(*args))
+    swept = runout.sweep_mu(read("example2-frictional-spiral"), np.linspace(0.1, 0.9, 300), method="exact")
+    for key in ("H_over_L", "L", "v_foot", "t_stop", "past_foot"):
+        swept.column(key)
+    assert calls == []
+    peaks = swept.column("v_max"), swept.column("peak_N_over_W"), swept[5].peak_amplification
+    assert calls == [1] and np.isfinite(peaks[0]).all() and peaks[2] == swept.column("peak_amplification")[5]

@@ -542,29 +542,33 @@ def largest(lanes: SpiralIntegrals, psi_end) -> list[np.ndarray]:
     return best
 
 
-def spiral_columns(lanes: SpiralIntegrals) -> dict:
-    """What the first integral gives on the curved part of released lanes: :func:`finish`'s keywords, as arrays."""
+def spiral_columns(lanes: SpiralIntegrals):
+    """What the first integral gives on the curved part of released lanes, :func:`finish`'s keywords
+    as arrays: those of the motion, and a function that gives the three peaks' (``v_max``,
+    ``peak_amplification``, ``peak_normal``), which a µ sweep computes only if they are read."""
     foot = lanes.at(lanes.release_slope)  # β = 0 (3.3)
     reached_foot = foot.centripetal > 0.0
     psi_end = stop(lanes, ~reached_foot)
     v_foot = np.sqrt(np.maximum(foot.speed_squared, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):  # a lane that stops at its release has no time
         t_end = np.where(psi_end > 0.0, travel_time(lanes, psi_end, np.where(reached_foot, v_foot, 0.0)), 0.0)
-    speed_squared, normal, amplification = largest(lanes, psi_end)
-    return {
-        "reached_foot": reached_foot,
-        "v_foot": v_foot,
-        "v_max": np.sqrt(np.maximum(speed_squared, 0.0)),
-        "t_end": t_end,
-        "s_curve": lanes.arc_length(psi_end),
-        "peak_amplification": amplification,
-        "peak_normal": normal,
-    }
+    motion = {"reached_foot": reached_foot, "v_foot": v_foot, "t_end": t_end, "s_curve": lanes.arc_length(psi_end)}
+
+    def peaks() -> dict:
+        speed_squared, normal, amplification = largest(lanes, psi_end)
+        return {
+            "v_max": np.sqrt(np.maximum(speed_squared, 0.0)),
+            "peak_amplification": amplification,
+            "peak_normal": normal,
+        }
+
+    return motion, peaks
 
 
 def solve_spirals(problems) -> list:
     """Released Coulomb problems on log-spirals, in lockstep: a :class:`~.runout.Runout` each."""
-    return runouts(problems, **spiral_columns(SpiralIntegrals.of(problems)))
+    motion, peaks = spiral_columns(SpiralIntegrals.of(problems))
+    return runouts(problems, **motion, **peaks())
 
 
 @dataclass(frozen=True)
@@ -588,8 +592,8 @@ class PlaneMotions(Lanes):
         )
 
 
-def plane_columns(lanes: PlaneMotions) -> dict:
-    """Constant acceleration, in closed form: :func:`finish`'s keywords, as arrays."""
+def plane_columns(lanes: PlaneMotions):
+    """Constant acceleration, in closed form: :func:`finish`'s keywords as :func:`spiral_columns` gives them."""
     slope, length, v0 = lanes.slope, lanes.length, lanes.release_speed
     acceleration = lanes.gravity * (np.sin(slope) - lanes.mu * np.cos(slope))
     with np.errstate(divide="ignore", invalid="ignore"):  # no stop where the block does not decelerate
@@ -599,20 +603,20 @@ def plane_columns(lanes: PlaneMotions) -> dict:
     v_end = np.where(reached_foot, np.sqrt(np.maximum(v0 * v0 + 2.0 * acceleration * length, 0.0)), 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         foot_time = 2.0 * length / (v0 + v_end)  # (v_end − v0) / a without the cancellation
-    return {
+    motion = {
         "reached_foot": reached_foot,
         "v_foot": v_end,
-        "v_max": np.maximum(v0, v_end),
         "t_end": np.where(reached_foot, foot_time, stop_time),
         "s_curve": np.where(reached_foot, length, stop_distance),
-        "peak_amplification": np.ones_like(slope),
-        "peak_normal": np.cos(slope),
     }
+    peaks = {"v_max": np.maximum(v0, v_end), "peak_amplification": np.ones_like(slope), "peak_normal": np.cos(slope)}
+    return motion, lambda: peaks
 
 
 def solve_planes(problems) -> list:
     """Released Coulomb problems on planar inclines: a :class:`~.runout.Runout` each."""
-    return runouts(problems, **plane_columns(PlaneMotions.of(problems)))
+    motion, peaks = plane_columns(PlaneMotions.of(problems))
+    return runouts(problems, **motion, **peaks())
 
 
 def runouts(problems, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_amplification, peak_normal) -> list:
@@ -659,9 +663,10 @@ LANE_SOLVERS = {
 SWEPT = {SpiralTrack: (SpiralIntegrals, spiral_columns), PlaneTrack: (PlaneMotions, plane_columns)}
 
 
-def swept_columns(problem, mu) -> dict | None:
-    """:func:`finish`'s keywords as arrays for ``problem`` released at each friction coefficient of ``mu``;
-    None if its track family has no such form (the caller solves a problem per value).
+def swept_columns(problem, mu):
+    """:func:`finish`'s keywords as arrays for ``problem`` released at each friction coefficient of ``mu``,
+    as :func:`spiral_columns` gives them; None if its track family has no such form (the caller
+    solves a problem per value).
 
     None too for a problem the first integral cannot solve (:func:`~.exact.exact_solver` says why).
     """

@@ -21,12 +21,18 @@ from .runout import Problem, Runout
 FIELDS = ("v_foot", "v_max", "t_foot", "t_stop", "s_curve", "s_flat", "peak_amplification", "peak_N_over_W")
 
 
+#: The columns of the peaks, computed when first read.
+PEAK_FIELDS = ("v_max", "peak_amplification", "peak_N_over_W")
+
+
 @dataclass(frozen=True)
 class SweptRuns:
     """Runs of ``problem`` at each friction coefficient of ``mu``, its Coulomb coefficient replaced.
 
     Each field of :class:`~.runout.Runout` is an array over the values, NaN where the result
-    has None; ``failed`` marks the values the first integral gave no finite number for.
+    has None; ``failed`` marks the values the first integral gave no finite number for. The
+    peaks (:data:`PEAK_FIELDS`) are computed, for all the values at once, when first read: a
+    sweep of H/L or of the run-out needs none of them.
     """
 
     problem: Problem
@@ -34,30 +40,47 @@ class SweptRuns:
     released: np.ndarray
     reached_foot: np.ndarray
     failed: np.ndarray
-    columns: dict  #: the arrays of :data:`FIELDS`
+    motion: dict  #: the arrays of :data:`FIELDS` but the peaks
+    curve_peaks: object  #: a function that gives the peaks on the curved part of the released values
 
     @classmethod
     def of(cls, problem: Problem, mu) -> SweptRuns | None:
-        """The runs, or None if the problem's track family has no swept form (see
-        :func:`~.exact_lanes.swept_columns`, which raises ``ValueError`` for a problem the
-        first integral cannot solve)."""
+        """The runs, or None if the problem's track family has no swept form or the first
+        integral cannot solve it (see :func:`~.exact_lanes.swept_columns`)."""
         mu = np.asarray(mu, dtype=float)
         held = np.abs(math.tan(problem.release_slope)) <= mu  # Coulomb.holds
         released = (problem.release_speed > 0.0) | ~held
         found = swept_columns(problem, mu[released])
         if found is None:
             return None
-        curve = {name: _spread(column, released, 0.0) for name, column in found.items()}
-        return cls(problem, mu, released, *_finish(problem, mu, released, curve))
+        motion, peaks = found
+        curve = {name: _spread(column, released, 0.0) for name, column in motion.items()}
+        reached, failed, columns = _finish(problem, mu, released, curve)
+        return cls(problem, mu, released, reached, failed, columns, peaks)
 
     def __len__(self) -> int:
         return self.mu.size
 
     def __getattr__(self, name):
         """The column ``name`` of :data:`FIELDS`."""
+        if name in PEAK_FIELDS:
+            return self.peaks[name]
         if name in FIELDS:
-            return self.columns[name]
+            return self.motion[name]
         raise AttributeError(name)
+
+    @cached_property
+    def peaks(self) -> dict:
+        """The columns of :data:`PEAK_FIELDS`, as :func:`~.runout.finish` and :func:`~.runout.at_rest` give them."""
+        curve, problem, released = self.curve_peaks(), self.problem, self.released
+        moved = np.where(released, 1.0, np.nan)  # a block held at rest has no peaks
+        return {
+            "v_max": _spread(np.maximum(curve["v_max"], problem.release_speed), released, 0.0),
+            "peak_amplification": moved
+            * _spread(np.maximum(curve["peak_amplification"], problem.release_amplification()), released, 0.0),
+            "peak_N_over_W": moved
+            * _spread(np.maximum(curve["peak_normal"], problem.release_normal_over_weight), released, 0.0),
+        }
 
     @cached_property
     def unbounded(self) -> np.ndarray:
@@ -86,18 +109,29 @@ class SweptRuns:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(moved, self.H / np.where(moved, self.L, 1.0), np.nan)
 
+    @cached_property
+    def past_foot(self) -> np.ndarray:
+        """Horizontal distance from the foot to the stop [m], negative above the foot; NaN if
+        unbounded (as a result's ``past_foot``: the stop's x less the foot's)."""
+        track = self.problem.track
+        foot_x, stop_x = float(track.position(track.length)[0]), track.position(self.s_curve)[0]
+        stop_x = np.where(self.reached_foot, foot_x + self.s_flat, stop_x)
+        return np.where(self.unbounded, np.nan, stop_x - foot_x)
+
     def run(self, lane: int, problem: Problem) -> Runout | Exception:
         """The :class:`~.runout.Runout` of the value ``lane``, whose problem is ``problem``
         (an exception in place of a failed one)."""
         if self.failed[lane]:
             return FloatingPointError("the exact first integral gave no finite number for this case")
-        row = {name: float(self.columns[name][lane]) for name in FIELDS}
-        return Runout(
-            problem,
-            "exact",
-            bool(self.reached_foot[lane]),
-            **{name: None if math.isnan(value) else value for name, value in row.items()},
-        )
+        row = {name: column[lane] for name, column in self._lists.items()}
+        return Runout(problem, "exact", self.reached_foot[lane].item(), **row)
+
+    @cached_property
+    def _lists(self) -> dict:
+        """The columns of :data:`FIELDS` as lists of floats, None for NaN: what :meth:`run` reads."""
+        return {
+            name: [None if math.isnan(value) else value for value in getattr(self, name).tolist()] for name in FIELDS
+        }
 
 
 def _spread(column, released, rest: float) -> np.ndarray:
@@ -108,23 +142,19 @@ def _spread(column, released, rest: float) -> np.ndarray:
 
 
 def _finish(problem: Problem, mu, released, curve: dict):
-    """:func:`~.runout.finish` and :func:`~.runout.at_rest` for every value at once: ``reached_foot``,
-    ``failed`` and the columns of :data:`FIELDS`."""
+    """:func:`~.runout.finish` and :func:`~.runout.at_rest` for every value at once, but the peaks:
+    ``reached_foot``, ``failed`` and the columns of :data:`FIELDS` without :data:`PEAK_FIELDS`."""
     reached = curve["reached_foot"] & released
     v_foot, gravity = curve["v_foot"], problem.gravity
     with np.errstate(divide="ignore", invalid="ignore"):  # µ = 0: no stop on the flat (Coulomb.flat_runout)
         s_flat = np.where(v_foot == 0.0, 0.0, v_foot * v_foot / (2.0 * mu * gravity))
         t_flat = np.where(v_foot == 0.0, 0.0, v_foot / (mu * gravity))
-    moved = np.where(released, 1.0, np.nan)  # a block held at rest has no peaks
     columns = {
         "v_foot": np.where(reached, v_foot, np.nan),
-        "v_max": np.where(released, np.maximum(curve["v_max"], problem.release_speed), 0.0),
         "t_foot": np.where(reached, curve["t_end"], np.nan),
         "t_stop": curve["t_end"] + np.where(reached, t_flat, 0.0),
         "s_curve": curve["s_curve"],
         "s_flat": np.where(reached, s_flat, np.nan),
-        "peak_amplification": moved * np.maximum(curve["peak_amplification"], problem.release_amplification()),
-        "peak_N_over_W": moved * np.maximum(curve["peak_normal"], problem.release_normal_over_weight),
     }
     failed = released & ~np.logical_and.reduce([np.isfinite(column) for column in curve.values()])  # as runouts()
     return reached, failed, columns
