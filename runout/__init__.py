@@ -22,6 +22,7 @@ _API = {
     "iter_cases": "cases",
     "read_cases": "cases",
     "Result": "results",
+    "Sweep": "sweeps",
     "SimulationError": "api",
     "simulate": "api",
     "simulate_iter": "api",
