@@ -30,7 +30,7 @@ format: $(STAMP)
 	$(BIN)/ruff format runout tests bench
 	$(BIN)/ruff check --fix runout tests bench
 
-bench: $(STAMP)
+bench: bytecode
 	$(BIN)/python bench/run.py
 	$(BIN)/python bench/dem_agreement.py
 
