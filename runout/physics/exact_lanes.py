@@ -51,7 +51,7 @@ from .voellmy import Voellmy
 #: travel time of the 1000-µ sweep was fastest from 11,000 to 14,000).
 QUADRATURE_ELEMENTS = 12_000
 #: A lane's travel time is the 21-point Kronrod rule's if its embedded 10-point Gauss rule agrees
-#: to this, relative (the Kronrod rule is then good to 1e-11 on 20,000 random lanes).
+#: to this, relative (the times are then good to 1.3e-11 on 17,000 random lanes: tests/test_exact_lanes.py).
 QUADRATURE_TOLERANCE = 1e-11
 #: A root is found when its Newton step is below this, relative: the root is the point that step
 #: gives, whose error is of the order of the step's square.
@@ -367,10 +367,10 @@ def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_T
     """Roots, lane by lane, of ``function(psi) -> (value, slope)`` in ``[low, high]``.
 
     ``value`` must be positive at ``low`` and not positive at ``high``. Newton steps from
-    ``start`` (where it is in the bracket; the middle elsewhere), with
-    bisection whenever a step would leave the bracket that every evaluation narrows, until on
-    every lane the step or the bracket is below ``tolerance`` (relative). A lane keeps
-    stepping while others go on: at its root Newton's step is nothing.
+    ``start`` (where it is in the bracket; the middle elsewhere), with bisection whenever a step
+    would leave the bracket that every evaluation narrows, until on every lane the step or the
+    bracket is below ``tolerance`` (relative). A lane keeps stepping while others go on: at its
+    root Newton's step is nothing.
     """
     psi = 0.5 * (low + high)
     if start is not None:
