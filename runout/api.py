@@ -113,16 +113,21 @@ def with_friction_coefficient(case: Case, mu: float) -> Case:
 
 
 def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):
-    """The case at each friction coefficient of ``values``, in lockstep: a :class:`~.sweeps.Sweep`,
-    the sequence of its :class:`Result` objects, with ``column(key)`` for any quantity as an array.
+    """The case at each friction coefficient of ``values`` (any iterable of numbers), in lockstep:
+    a :class:`~.sweeps.Sweep`, the sequence of its :class:`Result` objects, with ``column(key)``
+    for any number or flag of the records as an array.
 
-    By the exact first integral on a spiral or a plane, the sweep is computed as columns and
-    each :class:`Result` made when it is read.
+    Only µ is replaced (a Voellmy case keeps its ξ and h). ``method``, ``tol`` and ``errors``
+    are :func:`simulate`'s: a value the engine cannot compute raises :class:`SimulationError`,
+    or with ``errors="return"`` stands in its result's place; a value no basal law takes
+    (negative, not finite) raises ``ValueError`` whatever ``errors`` says, as a case file with
+    it would. By the exact first integral on a spiral or a plane, the sweep is computed as
+    columns, its peaks when one is first read, and each :class:`Result` made when it is read.
     """
     from .sweeps import Sweep, SweptSweep  # not for `import runout`: startup counts
 
     _check(method, errors)
-    mus = np.array(values, dtype=float).ravel()
+    mus = np.array([float(mu) for mu in values], dtype=float) + 0.0  # + 0.0: µ = −0 is 0
     for mu in mus[~(np.isfinite(mus) & (mus >= 0.0))][:1]:  # raises as a case with this value would
         with_friction_coefficient(case, float(mu))
     runs = _swept_runs(case, mus) if method == "exact" else None

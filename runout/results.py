@@ -61,7 +61,7 @@ def _json_value(value):
     return value
 
 
-def _release_slope_deg(case: Case) -> float:
+def release_slope_deg(case: Case) -> float:
     """In degrees as the case gives it (30, not 29.999999999999996), else from the track."""
     given = case.release_slope_deg
     return math.degrees(case.problem.release_slope) if given is None else given
@@ -87,6 +87,11 @@ class Result:
     def motion(self) -> str:
         return motion(self.run)
 
+    @property
+    def mu(self) -> float:
+        """The Coulomb coefficient of the case's basal law."""
+        return self.case.problem.friction.mu
+
     def values(self) -> dict:
         """Every key of the contract in SI units: floats as computed (``inf`` for an unbounded
         run-out), None where a value does not exist."""
@@ -106,7 +111,7 @@ class Result:
             "xi": getattr(problem.friction, "xi", None),
             "thickness": getattr(problem.friction, "thickness", None),
             "curvature": problem.curvature,
-            "release_slope_deg": _release_slope_deg(self.case),
+            "release_slope_deg": release_slope_deg(self.case),
             "v_foot": run.v_foot,
             "v_max": run.v_max,
             "t_foot": run.t_foot,

@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 
 from .api import SimulationError, with_friction_coefficient
 from .cases import Case
+from .physics.sphere import transition_slope
 from .physics.swept import FIELDS, SweptRuns
-from .results import Result
+from .results import Result, release_slope_deg
 
 #: The keys of a record (SPEC §2.2, with the sweep's ``phi_deg`` and ``heim_excess``) that ``column`` gives.
 NUMBERS = (
@@ -29,11 +31,10 @@ FLAGS = ("released", "reached_foot", "unbounded", "curvature", "ran_past_profile
 
 class Sweep(Sequence):
     """The results of a sweep in the order of its values: a sequence of :class:`~.results.Result`
-    (with ``errors="return"``, the error in place of a value that failed).
+    (with ``errors="return"``, the error in place of a value that failed); a slice is a Sweep too.
 
-    ``column(key)`` is the record's ``key`` for every value as an array: floats, NaN where the
-    record has None (or the value failed); the flags ``released``, ``reached_foot``,
-    ``unbounded``, ``ran_past_profile`` as booleans, False where the value failed.
+    :meth:`column` gives a number or a flag of the records for every value as a numpy array:
+    the keys of :data:`NUMBERS` and :data:`FLAGS`.
     """
 
     def __init__(self, items: list):
@@ -43,16 +44,25 @@ class Sweep(Sequence):
         return len(self._items)
 
     def __getitem__(self, index):
+        if isinstance(index, slice):
+            return Sweep([self[lane] for lane in range(len(self))[index]])
         return self._items[index]
 
     def __repr__(self) -> str:
         return f"<Sweep of {len(self)} results>"
 
     def column(self, key: str) -> np.ndarray:
+        """The record's ``key`` for every value: floats, NaN where the record has null (or the
+        value failed); a flag as booleans, False where the value failed."""
         _check_key(key)
         if key in FLAGS:
-            return np.array([_record(item).get(key) is True for item in self], dtype=bool)
-        return np.array([_number(_record(item).get(key)) for item in self], dtype=float)
+            return np.array([record.get(key) is True for record in self._records], dtype=bool)
+        return np.array([_number(record.get(key)) for record in self._records], dtype=float)
+
+    @cached_property
+    def _records(self) -> list[dict]:
+        """Each value's record, with the sweep's ``phi_deg`` and ``heim_excess``; nothing for a failure."""
+        return [{} if isinstance(item, Exception) else item.values() | item.sweep_values() for item in self]
 
 
 class SweptSweep(Sweep):
@@ -64,7 +74,7 @@ class SweptSweep(Sweep):
 
     def __getitem__(self, index):
         if isinstance(index, slice):
-            return [self[lane] for lane in range(len(self))[index]]
+            return super().__getitem__(index)
         lane = range(len(self))[index]  # negative indices, and IndexError past the end
         if self._items[lane] is None:
             case = with_friction_coefficient(self.case, float(self.runs.mu[lane]))
@@ -79,20 +89,30 @@ class SweptSweep(Sweep):
 
     def column(self, key: str) -> np.ndarray:
         _check_key(key)
-        runs = self.runs
-        found = _swept_column(runs, key)
-        if found is None:  # a key the columns do not have (name, law, …): from the records
+        found = _swept_column(self.case, self.runs, key)
+        if found is None:  # a key computed as no column (angular_acceleration_release): from the records
             return super().column(key)
-        found = np.asarray(found)
-        return np.where(runs.failed, False if key in FLAGS else np.nan, found)
+        if key in INPUTS:  # known for a value that failed too
+            return np.array(found, dtype=float)
+        return np.where(self.runs.failed, False if key in FLAGS else np.nan, found)
 
 
-def _swept_column(runs: SweptRuns, key: str):
+#: The columns of an exact µ sweep that are the case's input, not its result.
+INPUTS = (
+    "mu", "phi_deg", "heim_angle_deg", "release_slope_deg", "xi", "thickness", "transition_slope_deg", "smoothing_rms",
+)  # fmt: skip
+
+
+def _swept_column(case: Case, runs: SweptRuns, key: str):
     """The column ``key`` of ``runs``; None for a key that is not computed as a column."""
     if key in FIELDS or key in ("mu", "released", "reached_foot", "unbounded", "H", "L", "H_over_L", "past_foot"):
         return np.broadcast_to(getattr(runs, key), runs.mu.shape)
     if key in ("phi_deg", "heim_angle_deg"):
         return np.degrees(np.arctan(runs.mu))
+    if key == "transition_slope_deg":
+        return np.degrees(transition_slope(runs.mu))
+    if key in ("release_slope_deg", "xi", "thickness", "smoothing_rms"):  # the same for every value
+        return np.full(runs.mu.shape, _number(_record(case, key)))
     if key == "heim_excess":
         return runs.H_over_L - runs.mu
     if key == "travel_angle_deg":
@@ -109,9 +129,11 @@ def _check_key(key: str) -> None:
         raise KeyError(f"a sweep's column is one of {', '.join(NUMBERS + FLAGS)}; got {key!r}")
 
 
-def _record(item) -> dict:
-    """The record of a result, nothing for a failure."""
-    return {} if isinstance(item, Exception) else item.values() | item.sweep_values()
+def _record(case: Case, key: str):
+    """What the records of ``case`` say of ``key``, whatever µ (see :meth:`.Result.values`)."""
+    if key == "release_slope_deg":
+        return release_slope_deg(case)
+    return getattr(case.problem.track if key == "smoothing_rms" else case.problem.friction, key, None)
 
 
 def _number(value) -> float:

@@ -180,3 +180,16 @@ def test_figure_6_1_case_grows_faster_than_heim():
     excess = [row["heim_excess"] for row in rows]
     assert excess[0] < 0.1 * rows[0]["mu"]
     assert all(later > earlier for earlier, later in zip(excess, excess[1:]))
+
+
+def test_a_sweep_whose_every_row_fails_writes_the_csv_header():
+    example2 = str(CASES / "example2-frictional-spiral.yaml")
+    result = invoke("sweep", example2, "--param", "release.v0", "--values", "-1,-2", "--format", "csv")
+    assert result.exit_code == 1
+    assert result.stdout.splitlines()[0].startswith("param,value,")
+
+
+@pytest.mark.parametrize("values, message", [("0.1,-0.2", "got -0.2"), ("0.1,,0.2", "comma-separated numbers")])
+def test_sweep_mu_names_the_value_it_refuses(values, message):
+    result = invoke("sweep-mu", str(CASES / "example2-frictional-spiral.yaml"), "--mu", values)
+    assert result.exit_code == 2 and message in result.stderr

@@ -99,7 +99,7 @@ def test_a_sweep_is_a_sequence_of_results():
     swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.2, 0.3], method="exact")
     assert isinstance(swept, Sequence) and len(swept) == 3
     assert [result.case.problem.friction.mu for result in swept] == [0.1, 0.2, 0.3]
-    assert swept[-1] is swept[2] and swept[1:] == [swept[1], swept[2]]
+    assert swept[-1] is swept[2] and list(swept[1:]) == [swept[1], swept[2]]
     with pytest.raises(IndexError):
         swept[3]
     assert repr(swept) == "<Sweep of 3 results>"
@@ -157,3 +157,42 @@ def test_the_peaks_of_an_exact_sweep_are_computed_once_when_first_read(monkeypat
     assert calls == []
     peaks = swept.column("v_max"), swept.column("peak_N_over_W"), swept[5].peak_amplification
     assert calls == [1] and np.isfinite(peaks[0]).all() and peaks[2] == swept.column("peak_amplification")[5]
+
+
+def test_minus_zero_and_a_subnormal_friction_run_out_without_end_or_warning():
+    swept = runout.sweep_mu(read("example2-frictional-spiral"), [-0.0, 0.0, 1e-310], method="exact")
+    assert swept.column("L").tolist() == [math.inf] * 3 and swept.column("s_flat").tolist() == [math.inf] * 3
+    assert swept.column("unbounded").tolist() == [True, True, True] and swept[0].mu == 0.0
+
+
+def test_a_sweep_takes_any_iterable_of_numbers_and_slices_to_a_sweep():
+    case = read("example2-frictional-spiral")
+    swept = runout.sweep_mu(case, (mu for mu in (0.1, 0.2, 0.3)), method="exact")
+    assert isinstance(swept[1:], sweeps.Sweep) and swept[1:].column("mu").tolist() == [0.2, 0.3]
+    assert [result.mu for result in swept] == [0.1, 0.2, 0.3]
+    with pytest.raises(TypeError):
+        runout.sweep_mu(case, np.ones((2, 2)), method="exact")
+    assert len(runout.sweep_mu(case, [], method="exact")) == 0
+
+
+def test_the_inputs_of_a_value_that_failed_are_in_its_columns(monkeypatch):
+    columns = exact_lanes.spiral_columns
+
+    def broken(lanes):
+        motion, peaks = columns(lanes)
+        motion["v_foot"][0] = math.nan
+        return motion, peaks
+
+    monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, broken))
+    swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.2], method="exact", errors="return")
+    assert swept.column("mu").tolist() == [0.1, 0.2] and swept.column("release_slope_deg").tolist() == [45.0, 45.0]
+    assert np.isnan(swept.column("L")[0]) and not swept.column("reached_foot")[0]
+
+
+def test_the_records_of_a_sweep_are_read_once_for_all_its_columns(monkeypatch):
+    swept, made = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.2, 0.3]), []
+    values = runout.Result.values
+    monkeypatch.setattr(runout.Result, "values", lambda result: made.append(1) or values(result))
+    for key in sweeps.NUMBERS:
+        swept.column(key)
+    assert len(made) == 3

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..api import SimulationError, simulate_iter, with_value
 from ..cases import CaseError
+from ..results import template
 from .files import check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
@@ -95,7 +96,8 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     values = parameter_values(values, low, high, steps)
     check_plot_path(plot_path)
     output_format = resolve_format(output_format)
-    writer = Writer(output_format, functools.partial(print_table, f"runout sweep: against {param}", COLUMNS, wide=wide))
+    table = functools.partial(print_table, f"runout sweep: against {param}", COLUMNS, wide=wide)
+    writer = Writer(output_format, table, lambda: sweep_row(param, 0.0, template()))
     errors, figures = Errors(), []
     failures = "raise" if options["debug"] else "return"
     for item in valid_cases([case], errors.report):

@@ -37,11 +37,9 @@ def even(low: float, high: float, steps: int) -> list[float]:
 
 def numbers(text: str, option: str) -> list[float]:
     try:
-        values = [float(part) for part in text.split(",") if part.strip()]
+        values = [float(part) for part in text.split(",")]
     except ValueError:
         raise click.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=option) from None
-    if not values:
-        raise click.BadParameter("give at least one value", param_hint=option)
     return values
 
 
@@ -88,8 +86,9 @@ def friction_values(options: dict) -> tuple[np.ndarray, list[float] | None]:
         if not 0.0 <= value["mu_min"] <= value["mu_max"]:
             raise click.BadParameter("need 0 <= --mu-min <= --mu-max", param_hint="--mu-min")
         values = np.array(even(value["mu_min"], value["mu_max"], value["steps"]))
-    if not np.all(np.isfinite(values) & (values >= 0.0)):
-        raise click.BadParameter("friction coefficients must be finite and >= 0", param_hint="--mu")
+    bad = values[~(np.isfinite(values) & (values >= 0.0))]
+    if bad.size:
+        raise click.BadParameter(f"friction coefficients must be finite and >= 0, got {bad[0]:g}", param_hint="--mu")
     return values, angles
 
 

@@ -146,7 +146,7 @@ def _finish(problem: Problem, mu, released, curve: dict):
     ``reached_foot``, ``failed`` and the columns of :data:`FIELDS` without :data:`PEAK_FIELDS`."""
     reached = curve["reached_foot"] & released
     v_foot, gravity = curve["v_foot"], problem.gravity
-    with np.errstate(divide="ignore", invalid="ignore"):  # µ = 0: no stop on the flat (Coulomb.flat_runout)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):  # µ = 0 (or 1e-310): no stop on the flat
         s_flat = np.where(v_foot == 0.0, 0.0, v_foot * v_foot / (2.0 * mu * gravity))
         t_flat = np.where(v_foot == 0.0, 0.0, v_foot / (mu * gravity))
     columns = {
