@@ -110,9 +110,9 @@ def sweep_mu(options, case, output_format, wide, method, tol, plot_path, **frict
     """H/L, L, H, v_foot and peak amplification against µ for the case in CASE.
 
     The lecture's Figure 6-1: H/L ≈ µ (Heim) at low friction, growing faster than µ at high
-    friction where the curvature of the track amplifies the normal force. The friction of
-    the case file is replaced by each value (a case file may leave it out); the values run
-    together in lockstep. A value at which the block does not release is a row that says so.
+    friction where the curvature of the track amplifies the normal force. The case's µ is
+    replaced by each value (a Voellmy case keeps its ξ and h; a case file may leave friction
+    out); the values run together in lockstep. A value at which the block does not release is a row that says so.
     Give the values one way: --mu, --phi-deg, --mu-min/--mu-max (the default) or
     --phi-deg-min/--phi-deg-max.
     """
