@@ -10,6 +10,7 @@ import dataclasses
 import math
 from pathlib import Path
 
+import mpmath
 import numpy as np
 import pytest
 from conftest import G, plane_slope, spiral_slope
@@ -364,20 +365,58 @@ def test_coulomb_is_checked_by_its_class_in_the_oracle_too():
     assert isinstance(QuadraticDrag(0.4), Coulomb)  # a subclass: refused by its class, not by isinstance
 
 
-def test_the_travel_time_is_that_of_320_gauss_nodes_a_half_on_random_lanes(monkeypatch):
-    """17,000 random released lanes (β0 1°–90°, k −1.5…5, µ 0–1.2, R_c0 1–1000 m, half of them with
-    v0 from 1 mm/s to 30 m/s): the Kronrod rule over the whole travel, over the halves where its
-    Gauss rule disagrees, and 80 Gauss nodes where that disagrees too, agree with 320 nodes a half
-    to 2 QUADRATURE_TOLERANCE (measured: 1.3e-11); each of the three is used."""
-    rng, count = np.random.default_rng(2008), 20_000
-    v0 = np.where(rng.random(count) < 0.5, 0.0, 10 ** rng.uniform(-3.0, 1.5, count))
+def random_lanes(count, slowest, fastest, seed=2008):
+    """Released, moving lanes at random: β0 1°–90°, k −1.5…5, µ 0–1.2, R_c0 1–1000 m, half of them
+    from rest and half with v0 from 10^slowest to 10^fastest m/s; with the end of each travel."""
+    rng = np.random.default_rng(seed)
+    v0 = np.where(rng.random(count) < 0.5, 0.0, 10 ** rng.uniform(slowest, fastest, count))
     slope, k, mu = np.radians(rng.uniform(1.0, 90.0, count)), rng.uniform(-1.5, 5.0, count), rng.uniform(0, 1.2, count)
     lanes = SpiralIntegrals(slope, k, mu, 10 ** rng.uniform(0.0, 3.0, count), np.full(count, G), v0)
     lanes = lanes.take(np.flatnonzero((np.tan(slope) > mu) | (v0 > 0.0)))
     foot = lanes.at(lanes.release_slope)
-    psi_end, speed_end = stop(lanes, foot.centripetal <= 0.0), np.sqrt(np.maximum(foot.speed_squared, 0.0))
-    moved = np.flatnonzero(psi_end > 0.0)
-    lanes, psi_end, speed_end = lanes.take(moved), psi_end[moved], speed_end[moved]
+    reached = foot.centripetal > 0.0
+    psi_end, speed_end = stop(lanes, ~reached), np.where(reached, np.sqrt(np.maximum(foot.speed_squared, 0.0)), 0.0)
+    moved = np.flatnonzero(psi_end > 1e-6)
+    return lanes.take(moved), psi_end[moved], speed_end[moved], reached[moved]
+
+
+def high_precision_time(lanes, lane: int, psi_end: float, stops: bool) -> float:
+    """``∫ √(R_c / (g Q)) dψ`` to the foot or the stop, in mpmath at 25 digits by tanh-sinh quadrature:
+    Q written anew from the first integral (the module docstring), the stop found again there."""
+    mp = mpmath.mp
+    mp.dps = 25
+    names = ("release_slope", "k", "mu", "release_radius", "gravity", "release_speed")
+    slope, k, mu, radius, g, v0 = (mp.mpf(float(getattr(lanes, name)[lane])) for name in names)
+    m, d = k + 2 * mu, slope - mp.atan(mu)
+    a1, a2, scale = mp.sin(d) - m * mp.cos(d), mp.cos(d) + m * mp.sin(d), 2 * mp.sqrt(1 + mu * mu) / (1 + m * m)
+
+    def q(psi):  # at twice the digits: tanh-sinh samples within 1e-25 of a stop, where Q is that small
+        with mp.workdps(50):
+            decay = mp.exp(-m * psi)
+            value = decay * v0**2 / (g * radius) + scale * (a1 * mp.sin(psi) - a2 * (decay - mp.cos(psi)))
+        return +value
+
+    with mp.workdps(50):
+        end = mp.findroot(q, mp.mpf(psi_end)) if stops else slope
+    points = [0, end / 1000, end / 2, end - end / 1000, end]  # the real part: 0 where Q < 0 past a stop, to rounding
+    return float(mp.quad(lambda psi: mp.re(mp.sqrt(radius * mp.exp(k * psi) / (g * q(psi)))), points))
+
+
+@pytest.mark.parametrize("slowest, fastest", [(-3.0, 1.5), (-6.0, -2.0)], ids=["v0 1 mm/s-30 m/s", "v0 1 µm/s-1 cm/s"])
+def test_the_travel_time_is_the_high_precision_integral_on_random_lanes(slowest, fastest):
+    """60 random lanes a band, slow releases in the second (near-singular starts, which the
+    first substitution over the whole travel did not remove, by 4e-6): against mpmath."""
+    lanes, psi_end, speed_end, reached = random_lanes(80, slowest, fastest)
+    lanes, psi_end, speed_end, reached = lanes.take(slice(60)), psi_end[:60], speed_end[:60], reached[:60]
+    time = exact_lanes.travel_time(lanes, psi_end, speed_end)
+    expected = [high_precision_time(lanes, lane, psi_end[lane], not reached[lane]) for lane in range(psi_end.size)]
+    assert_allclose(time, expected, rtol=2 * exact_lanes.QUADRATURE_TOLERANCE)
+
+
+def test_each_of_the_three_quadratures_serves_some_random_lanes(monkeypatch):
+    """Of 15,000 random lanes (half with v0 from 1 µm/s to 30 m/s) some go to each of the three
+    quadratures, and all agree to 2 QUADRATURE_TOLERANCE with 320 Gauss nodes a half."""
+    lanes, psi_end, speed_end, _ = random_lanes(20_000, -6.0, 1.5)
     nodes, weights = np.polynomial.legendre.leggauss(320)
     rule, half = (0.5 * (nodes[:, None] + 1.0), 0.5 * weights[:, None]), 0.5 * psi_end
     backwards = lanes.reversed(psi_end, speed_end)
@@ -395,4 +434,4 @@ def test_the_travel_time_is_that_of_320_gauss_nodes_a_half_on_random_lanes(monke
     monkeypatch.setattr(exact_lanes, "half_time", counted)
     time = exact_lanes.travel_time(lanes, psi_end, speed_end)
     assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_lanes.QUADRATURE_TOLERANCE
-    assert psi_end.size > 16_000 and used[21] > 4000 and used[80] > 400
+    assert psi_end.size > 15_000 and used[21] > 4000 and used[80] > 400

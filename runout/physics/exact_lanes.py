@@ -53,9 +53,14 @@ QUADRATURE_ELEMENTS = 12_000
 #: A lane's travel time is the 21-point Kronrod rule's if its embedded 10-point Gauss rule agrees
 #: to this, relative (the times are then good to 1.3e-11 on 17,000 random lanes: tests/test_exact_lanes.py).
 QUADRATURE_TOLERANCE = 1e-11
+#: The :func:`end_blend` of an end with ``r = 1e-2``: above it (and below 1), an end is slow.
+SLOW_BLEND = 1.0 / (math.sqrt(1e-2) + math.sqrt(1.0 + 1e-2)) ** 2
 #: A root is found when its Newton step is below this, relative: the root is the point that step
 #: gives, whose error is of the order of the step's square.
 ROOT_TOLERANCE = 1e-7
+#: A root is found, too, when its bracket is this narrow, relative: a point of the bracket is
+#: then the root to rounding (where Newton's steps do not shrink).
+BRACKET_TOLERANCE = 4.0 * np.finfo(float).eps
 #: The same for the root of a peak's trend: the peak is flat there, a root to ``1e-10`` (the square
 #: of this) gives its value to ``1e-20``.
 PEAK_TOLERANCE = 1e-5
@@ -83,7 +88,12 @@ GAUSS_10_WEIGHTS = np.array([
 
 def take_cached(source, target, index):
     """``target``, with ``[index]`` of what ``source`` has cached: its cached properties (which
-    live in its ``__dict__``) that are arrays, or tuples of arrays."""
+    live in its ``__dict__``) that are arrays, or tuples of arrays.
+
+    So every cached property of the classes below that is an array is one over the lanes (the
+    last axis) and the rows of a state, and depends on nothing but the fields; one that is not
+    an array (``from_rest``) is computed again.
+    """
     for name, value in vars(source).items():
         if name in target.__dict__:
             continue
@@ -368,9 +378,9 @@ def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_T
 
     ``value`` must be positive at ``low`` and not positive at ``high``. Newton steps from
     ``start`` (where it is in the bracket; the middle elsewhere), with bisection whenever a step
-    would leave the bracket that every evaluation narrows, until on every lane the step or the
-    bracket is below ``tolerance`` (relative). A lane keeps stepping while others go on: at its
-    root Newton's step is nothing.
+    would leave the bracket that every evaluation narrows, until on every lane the step is below
+    ``tolerance`` or the bracket below ``BRACKET_TOLERANCE`` (relative). A lane keeps stepping
+    while others go on: at its root Newton's step is nothing.
     """
     psi = 0.5 * (low + high)
     if start is not None:
@@ -381,7 +391,7 @@ def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_T
         low, high = np.where(positive, psi, low), np.where(positive, high, psi)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = psi - value / slope
-        converged = (np.abs(newton - psi) <= tolerance * psi) | (high - low <= tolerance * psi)
+        converged = (np.abs(newton - psi) <= tolerance * psi) | (high - low <= BRACKET_TOLERANCE * psi)
         psi = np.where((low <= newton) & (newton <= high), newton, 0.5 * (low + high))
         if converged.all():
             break
@@ -427,14 +437,16 @@ def travel_time(lanes: SpiralIntegrals, psi_end, speed_end):
 
     Three quadratures, each for the lanes the one before could not vouch for (its embedded
     10-point Gauss rule differs from its 21-point Kronrod rule by more than ``QUADRATURE_TOLERANCE``):
-    the Kronrod rule over the whole travel (:func:`whole_time`); over each half from its own end
+    the Kronrod rule over the whole travel (:func:`whole_time`; not for a slow start or arrival,
+    :func:`slow`); over each half from its own end
     (:func:`half_time`), the second half as the motion run backwards from ``psi_end``
     (:meth:`SpiralIntegrals.reversed`), so that ``Q`` near a stop is not a difference of larger
     terms; and, for a slow start or arrival (near-singular), the oracle's 80 Gauss nodes a half.
     """
     backwards = lanes.reversed(psi_end, speed_end)
-    kronrod, gauss = in_chunks(whole_time, kronrod_nodes(), lanes, backwards, psi_end)
-    unsure = np.flatnonzero(~(np.abs(kronrod - gauss) <= QUADRATURE_TOLERANCE * kronrod))
+    start, end = end_blend(lanes, psi_end), end_blend(backwards, psi_end)
+    kronrod, gauss = in_chunks(whole_time, kronrod_nodes(), lanes, psi_end, start, end)
+    unsure = np.flatnonzero(~(np.abs(kronrod - gauss) <= QUADRATURE_TOLERANCE * kronrod) | slow(start) | slow(end))
     if unsure.size:  # each half from its own end, both ends' lanes in one array
         ends, half = lanes.take(unsure).joined(backwards.take(unsure)), np.tile(0.5 * psi_end[unsure], 2)
         halves, gauss = in_chunks(half_time, kronrod_nodes(), ends, half)
@@ -481,19 +493,28 @@ def time_integrand(lanes: SpiralIntegrals, psi):
     return np.sqrt(np.exp(lanes.k * psi) * (lanes.release_radius / lanes.gravity) / lanes.at(psi).centripetal)
 
 
-def whole_time(lanes: SpiralIntegrals, backwards: SpiralIntegrals, psi_end, rule):
+def whole_time(lanes: SpiralIntegrals, psi_end, start, end, rule):
     """The travel time [s] over ``[0, psi_end]`` by each quadrature of ``rule`` (as :func:`half_time`).
 
     ``ψ = ψ_end h(s)`` with the cubic ``h`` of ``h(0) = 0``, ``h(1) = 1``, ``h'(0) = 1 − λ0`` and
-    ``h'(1) = 1 − λ1``, the :func:`end_blend` of either end (``backwards``: the motion run back
-    from ``psi_end``): each end's inverse square root is removed as :func:`half_time` removes it.
+    ``h'(1) = 1 − λ1``, ``start`` and ``end`` the :func:`end_blend` of the release and of the end
+    (of the motion run back from ``psi_end``). It removes an end's inverse square root at a start
+    from rest or a stop (``λ = 1``) and has none to remove at a fast one (``λ → 0``), but not the
+    near-singularity of a slow one (:func:`slow`), where the Kronrod and Gauss rules agree on a
+    wrong time (by up to 4e-6): those lanes are left to :func:`half_time`.
     """
     nodes, weights = rule
-    start, end = 1.0 - end_blend(lanes, psi_end), 1.0 - end_blend(backwards, psi_end)
-    linear, quadratic, cubic = psi_end * start, psi_end * (3.0 - 2.0 * start - end), psi_end * (start + end - 2.0)
+    a, b = 1.0 - start, 1.0 - end
+    linear, quadratic, cubic = psi_end * a, psi_end * (3.0 - 2.0 * a - b), psi_end * (a + b - 2.0)
     psi = ((cubic * nodes + quadratic) * nodes + linear) * nodes
     slope = ((3.0 * cubic) * nodes + 2.0 * quadratic) * nodes + linear
     return weights.T @ (slope * time_integrand(lanes, psi))
+
+
+def slow(blend):
+    """Whether an end whose :func:`end_blend` is ``blend`` is a slow start or arrival: ``Q0 > 0`` but
+    ``r = Q0 / (Q0' L)`` below 1e-2, a near-singularity within 0.1 of the interval's end."""
+    return (SLOW_BLEND < blend) & (blend < 1.0)
 
 
 def half_time(lanes: SpiralIntegrals, length, rule):
