@@ -7,6 +7,7 @@ laws. A case that fails inside the engine fails alone: the others keep their res
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Iterable, Iterator
 from itertools import islice
 
@@ -148,7 +149,8 @@ def _swept_runs(case: Case, mus: np.ndarray):
 
     try:
         return SweptRuns.of(case.problem, mus)
-    except Exception:  # noqa: BLE001 - a bug met by one value: one by one, only that value fails
+    except Exception as error:  # noqa: BLE001 - a bug met by one value: one by one, only that value fails
+        warnings.warn(f"the exact sweep as columns failed ({error!r}): solved value by value", RuntimeWarning, 3)
         return None
 
 

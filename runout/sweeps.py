@@ -17,7 +17,7 @@ import numpy as np
 from .api import SimulationError, with_friction_coefficient
 from .cases import Case
 from .physics.sphere import transition_slope
-from .physics.swept import FIELDS, SweptRuns
+from .physics.swept import FIELDS, PEAK_FIELDS, SweptRuns
 from .results import Result, release_slope_deg
 
 #: The keys of a record (SPEC §2.2, with the sweep's ``phi_deg`` and ``heim_excess``) that ``column`` gives.
@@ -61,12 +61,15 @@ class Sweep(Sequence):
 
     @cached_property
     def _records(self) -> list[dict]:
-        """Each value's record, with the sweep's ``phi_deg`` and ``heim_excess``; nothing for a failure."""
-        return [{} if isinstance(item, Exception) else item.values() | item.sweep_values() for item in self]
+        """Each value's record, with the sweep's ``phi_deg`` and ``heim_excess``; for a value the
+        engine failed, the inputs of its case (:func:`inputs`); nothing for one the case refused."""
+        return [_record(item) for item in self]
 
 
 class SweptSweep(Sweep):
-    """A µ sweep computed as columns (:class:`~.physics.swept.SweptRuns`): its results are made as they are read."""
+    """A µ sweep computed as columns (:class:`~.physics.swept.SweptRuns`): its results are made as
+    they are read. A value whose peaks alone fail (none has been seen to) is its error when read,
+    not raised by ``errors="raise"``: the peaks are computed when first read."""
 
     def __init__(self, case: Case, runs: SweptRuns, tolerance: float):
         super().__init__([None] * len(runs))
@@ -94,7 +97,8 @@ class SweptSweep(Sweep):
             return super().column(key)
         if key in INPUTS:  # known for a value that failed too
             return np.array(found, dtype=float)
-        return np.where(self.runs.failed, False if key in FLAGS else np.nan, found)
+        failed = self.runs.failed | self.runs.peak_failed if key in PEAK_FIELDS else self.runs.failed
+        return np.where(failed, False if key in FLAGS else np.nan, found)
 
 
 #: The columns of an exact µ sweep that are the case's input, not its result.
@@ -112,7 +116,7 @@ def _swept_column(case: Case, runs: SweptRuns, key: str):
     if key == "transition_slope_deg":
         return np.degrees(transition_slope(runs.mu))
     if key in ("release_slope_deg", "xi", "thickness", "smoothing_rms"):  # the same for every value
-        return np.full(runs.mu.shape, _number(_record(case, key)))
+        return np.full(runs.mu.shape, _number(inputs(case)[key]))
     if key == "heim_excess":
         return runs.H_over_L - runs.mu
     if key == "travel_angle_deg":
@@ -129,11 +133,27 @@ def _check_key(key: str) -> None:
         raise KeyError(f"a sweep's column is one of {', '.join(NUMBERS + FLAGS)}; got {key!r}")
 
 
-def _record(case: Case, key: str):
-    """What the records of ``case`` say of ``key``, whatever µ (see :meth:`.Result.values`)."""
-    if key == "release_slope_deg":
-        return release_slope_deg(case)
-    return getattr(case.problem.track if key == "smoothing_rms" else case.problem.friction, key, None)
+def inputs(case: Case) -> dict:
+    """What the records of ``case`` say of its input, whatever its result: the keys of :data:`INPUTS`
+    (see :meth:`.Result.values`)."""
+    problem, mu = case.problem, case.problem.friction.mu
+    angle = math.degrees(math.atan(mu))
+    return {
+        "mu": mu,
+        "phi_deg": angle,
+        "heim_angle_deg": angle,
+        "release_slope_deg": release_slope_deg(case),
+        "xi": getattr(problem.friction, "xi", None),
+        "thickness": getattr(problem.friction, "thickness", None),
+        "transition_slope_deg": math.degrees(float(transition_slope(mu))),
+        "smoothing_rms": getattr(problem.track, "smoothing_rms", None),
+    }
+
+
+def _record(item) -> dict:
+    if isinstance(item, SimulationError):
+        return inputs(item.case)
+    return {} if isinstance(item, Exception) else item.values() | item.sweep_values()
 
 
 def _number(value) -> float:

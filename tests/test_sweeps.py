@@ -196,3 +196,26 @@ def test_the_records_of_a_sweep_are_read_once_for_all_its_columns(monkeypatch):
     for key in sweeps.NUMBERS:
         swept.column(key)
     assert len(made) == 3
+
+
+def test_a_value_whose_peaks_fail_fails_alone_when_read(monkeypatch):
+    largest, case = exact_lanes.largest, read("example2-frictional-spiral")
+
+    def broken(lanes, psi_end):
+        if lanes.mu.size > 1:
+            raise FloatingPointError("a bug met by one lane")  # the whole group fails, then each alone
+        return [np.where(lanes.mu == 0.2, np.nan, column) for column in largest(lanes, psi_end)]
+
+    monkeypatch.setattr(exact_lanes, "largest", broken)
+    swept = runout.sweep_mu(case, [0.1, 0.2, 0.3], method="exact")  # the motion is fine: nothing raised
+    assert np.isfinite(swept.column("L")).all() and np.isnan(swept.column("v_max")).tolist() == [False, True, False]
+    assert isinstance(swept[1], runout.SimulationError) and "no finite number" in str(swept[1])
+    monkeypatch.setattr(exact_lanes, "largest", largest)
+    assert [swept[0].v_max, swept[2].v_max] == [result.v_max for result in one_by_one(case, [0.1, 0.3])]
+
+
+def test_a_bug_in_the_columns_warns_and_solves_the_values_one_by_one(monkeypatch):
+    monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, lambda lanes: 1 / 0))
+    with pytest.warns(RuntimeWarning, match="ZeroDivisionError"):
+        swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.9], method="exact")
+    assert not isinstance(swept, sweeps.SweptSweep) and swept.column("reached_foot").tolist() == [True, False]

@@ -566,7 +566,8 @@ def largest(lanes: SpiralIntegrals, psi_end) -> list[np.ndarray]:
 def spiral_columns(lanes: SpiralIntegrals):
     """What the first integral gives on the curved part of released lanes, :func:`finish`'s keywords
     as arrays: those of the motion, and a function that gives the three peaks' (``v_max``,
-    ``peak_amplification``, ``peak_normal``), which a µ sweep computes only if they are read."""
+    ``peak_amplification``, ``peak_normal``) of all the lanes or of some (an index), which a µ
+    sweep computes only if they are read."""
     foot = lanes.at(lanes.release_slope)  # β = 0 (3.3)
     reached_foot = foot.centripetal > 0.0
     psi_end = stop(lanes, ~reached_foot)
@@ -575,8 +576,8 @@ def spiral_columns(lanes: SpiralIntegrals):
         t_end = np.where(psi_end > 0.0, travel_time(lanes, psi_end, np.where(reached_foot, v_foot, 0.0)), 0.0)
     motion = {"reached_foot": reached_foot, "v_foot": v_foot, "t_end": t_end, "s_curve": lanes.arc_length(psi_end)}
 
-    def peaks() -> dict:
-        speed_squared, normal, amplification = largest(lanes, psi_end)
+    def peaks(index=slice(None)) -> dict:  # of the lanes ``index``
+        speed_squared, normal, amplification = largest(lanes.take(index), psi_end[index])
         return {
             "v_max": np.sqrt(np.maximum(speed_squared, 0.0)),
             "peak_amplification": amplification,
@@ -631,7 +632,7 @@ def plane_columns(lanes: PlaneMotions):
         "s_curve": np.where(reached_foot, length, stop_distance),
     }
     peaks = {"v_max": np.maximum(v0, v_end), "peak_amplification": np.ones_like(slope), "peak_normal": np.cos(slope)}
-    return motion, lambda: peaks
+    return motion, lambda index=slice(None): {name: column[index] for name, column in peaks.items()}
 
 
 def solve_planes(problems) -> list:

@@ -30,9 +30,10 @@ class SweptRuns:
     """Runs of ``problem`` at each friction coefficient of ``mu``, its Coulomb coefficient replaced.
 
     Each field of :class:`~.runout.Runout` is an array over the values, NaN where the result
-    has None; ``failed`` marks the values the first integral gave no finite number for. The
-    peaks (:data:`PEAK_FIELDS`) are computed, for all the values at once, when first read: a
-    sweep of H/L or of the run-out needs none of them.
+    has None; ``failed`` marks the values whose motion the first integral gave no finite number
+    for. The peaks (:data:`PEAK_FIELDS`) are computed, for all the values at once, when first
+    read (a sweep of H/L or of the run-out needs none of them); ``peak_failed`` marks then the
+    values whose peaks it gave no finite number for. Either makes :meth:`run` an exception.
     """
 
     problem: Problem
@@ -72,7 +73,7 @@ class SweptRuns:
     @cached_property
     def peaks(self) -> dict:
         """The columns of :data:`PEAK_FIELDS`, as :func:`~.runout.finish` and :func:`~.runout.at_rest` give them."""
-        curve, problem, released = self.curve_peaks(), self.problem, self.released
+        curve, problem, released = self._curve_peaks, self.problem, self.released
         moved = np.where(released, 1.0, np.nan)  # a block held at rest has no peaks
         return {
             "v_max": _spread(np.maximum(curve["v_max"], problem.release_speed), released, 0.0),
@@ -81,6 +82,21 @@ class SweptRuns:
             "peak_N_over_W": moved
             * _spread(np.maximum(curve["peak_normal"], problem.release_normal_over_weight), released, 0.0),
         }
+
+    @cached_property
+    def _curve_peaks(self) -> dict:
+        """The peaks on the curved part of the released values; should computing them fail (a bug
+        met by one value), value by value, NaN for one that fails: it alone fails (:meth:`run`)."""
+        try:
+            return self.curve_peaks()
+        except Exception:  # noqa: BLE001 - the failure becomes that of the value that caused it
+            rows = [_or_nan(self.curve_peaks, np.array([lane])) for lane in range(int(self.released.sum()))]
+            return {name: np.concatenate([row[name] for row in rows]) for name in rows[0]}
+
+    @cached_property
+    def peak_failed(self) -> np.ndarray:
+        """The released values whose peaks are no finite numbers."""
+        return self.released & ~np.logical_and.reduce([np.isfinite(self.peaks[name]) for name in PEAK_FIELDS])
 
     @cached_property
     def unbounded(self) -> np.ndarray:
@@ -121,7 +137,7 @@ class SweptRuns:
     def run(self, lane: int, problem: Problem) -> Runout | Exception:
         """The :class:`~.runout.Runout` of the value ``lane``, whose problem is ``problem``
         (an exception in place of a failed one)."""
-        if self.failed[lane]:
+        if self.failed[lane] or self.peak_failed[lane]:
             return FloatingPointError("the exact first integral gave no finite number for this case")
         row = {name: column[lane] for name, column in self._lists.items()}
         return Runout(problem, "exact", self.reached_foot[lane].item(), **row)
@@ -132,6 +148,14 @@ class SweptRuns:
         return {
             name: [None if math.isnan(value) else value for value in getattr(self, name).tolist()] for name in FIELDS
         }
+
+
+def _or_nan(peaks, index) -> dict:
+    """``peaks(index)``, or NaN for each peak should it fail."""
+    try:
+        return peaks(index)
+    except Exception:  # noqa: BLE001
+        return {name: np.full(index.size, np.nan) for name in ("v_max", "peak_amplification", "peak_normal")}
 
 
 def _spread(column, released, rest: float) -> np.ndarray:
