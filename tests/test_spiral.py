@@ -2,6 +2,7 @@
 
 import math
 
+import mpmath
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -10,6 +11,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import quad
 
 from runout.physics.spiral import LogSpiral, SurveyPoint, fit_polar, fit_survey
+from runout.physics.tracks import SpiralTrack
 
 
 @pytest.mark.parametrize("k", [-1.0, -1e-9, 0.0, 1e-9, 0.3, 2.0])
@@ -134,20 +136,42 @@ def test_k_continuity_at_the_circle():
 @pytest.mark.parametrize("k", [-0.7, 0.0, 1.4])
 def test_chord_matches_the_difference_of_positions(k):
     spiral = LogSpiral(200.0, k, 30.0, -10.0)
-    dx, dz = spiral.chord(3.9, 4.6)
+    dx, dz = spiral.chord(3.9, 4.6 - 3.9)
     (x1, z1), (x2, z2) = spiral.point(3.9), spiral.point(4.6)
     assert_allclose([dx, dz], [x2 - x1, z2 - z1], rtol=1e-12)
 
 
 def test_chord_keeps_its_digits_for_a_tiny_step_far_from_the_pole():
-    """A micro-radian of a 5e4 m spiral: the difference of positions loses ~8 digits."""
+    """A nano-radian of a 5e4 m spiral: the difference of positions loses ~8 digits, and so did
+    a chord given its end θ0 + ψ instead of ψ (4e-7, the rounding of θ0 over ψ)."""
     spiral = LogSpiral(200.0, 1.37)
     theta, swept = 4.08, 1e-9
-    dx, dz = spiral.chord(theta, theta + swept)
-    t1, t2 = np.longdouble(theta), np.longdouble(theta) + np.longdouble(swept)  # 64-bit mantissa reference
-    r1, r2 = 200 * np.exp(np.longdouble(1.37) * t1), 200 * np.exp(np.longdouble(1.37) * t2)
-    reference = [float(r2 * np.cos(t2) - r1 * np.cos(t1)), float(r2 * np.sin(t2) - r1 * np.sin(t1))]
-    assert_allclose([dx, dz], reference, rtol=1e-6)
+    dx, dz = spiral.chord(theta, swept)
+    mp = mpmath.mp
+    mp.dps = 40
+    t1, t2 = mp.mpf(theta), mp.mpf(theta) + mp.mpf(swept)
+    r1, r2 = 200 * mp.exp(mp.mpf(1.37) * t1), 200 * mp.exp(mp.mpf(1.37) * t2)
+    reference = [float(r2 * mp.cos(t2) - r1 * mp.cos(t1)), float(r2 * mp.sin(t2) - r1 * mp.sin(t1))]
+    assert_allclose([dx, dz], reference, rtol=1e-13)
+
+
+@pytest.mark.parametrize("a, k, release_deg, travel", [(200.0, 0.3, 30.0, 1e-5), (272.617, 2.29246, 10.0559, 0.13)])
+def test_a_short_travel_far_from_the_pole_keeps_its_digits(a, k, release_deg, travel):
+    """The displacement of a track over ``travel`` metres against mpmath's: it lost 3e-6 when the
+    swept angle was recomputed from θ0 + ψ (the oracle's cases: a 0.01 mm creep, a 0.13 m stop)."""
+    spiral = LogSpiral(a, k)
+    track = SpiralTrack(spiral, float(spiral.theta_at_slope(math.radians(release_deg))))
+    dx, dz = track.displacement(travel)
+    mp = mpmath.mp
+    mp.dps = 40
+    theta, radius = mp.mpf(track.release_theta), mp.mpf(track.release_radius_of_curvature)
+    end = theta + mp.log1p(mp.mpf(k) * mp.mpf(travel) / radius) / mp.mpf(k)  # (3.4)
+
+    def point(angle):
+        return a * mp.exp(mp.mpf(k) * angle) * mp.cos(angle), a * mp.exp(mp.mpf(k) * angle) * mp.sin(angle)
+
+    (x1, z1), (x2, z2) = point(theta), point(end)
+    assert_allclose([dx, dz], [float(x2 - x1), float(z2 - z1)], rtol=1e-13)
 
 
 @pytest.mark.parametrize("x2", [300.05, 301.0, 4e4, 1e9])

@@ -114,14 +114,16 @@ class LogSpiral:
         r = self.radius(theta)
         return self.pole_x + r * np.cos(theta), self.pole_z + r * np.sin(theta)
 
-    def chord(self, theta_from, theta_to):
-        """Displacement ``(Δx, Δz)`` [m] from ``theta_from`` to ``theta_to``, without cancellation.
+    def chord(self, theta_from, swept):
+        """Displacement ``(Δx, Δz)`` [m] from ``theta_from`` over the polar angle ``swept`` [rad], without cancellation.
 
         ``Δx = R1 [expm1(kψ) cos θ2 − 2 sin(θ1 + ψ/2) sin(ψ/2)]`` and
         ``Δz = R1 [expm1(kψ) sin θ2 + 2 cos(θ1 + ψ/2) sin(ψ/2)]`` with ``ψ = θ2 − θ1``: exact
-        for a short chord far from the pole, where the difference of two positions is not.
+        for a short chord far from the pole, where the difference of two positions is not; ``ψ``
+        is given, not ``θ2``, whose rounding would cost a short chord its digits.
         """
-        swept = np.asarray(theta_to, dtype=float) - theta_from
+        swept = np.asarray(swept, dtype=float)
+        theta_to = theta_from + swept
         start, grow = self.radius(theta_from), np.expm1(self.k * swept)
         middle, half = theta_from + 0.5 * swept, np.sin(0.5 * swept)
         dx = start * (grow * np.cos(theta_to) - 2.0 * np.sin(middle) * half)

@@ -130,7 +130,8 @@ class SpiralTrack:
         return x, z
 
     def displacement(self, s):
-        dx, dz = self.spiral.chord(self.release_theta, self.theta(s))
+        swept = log1p_ratio(np.asarray(s) / self.release_radius_of_curvature, self.spiral.k)  # θ(s) − θ0 (3.4)
+        dx, dz = self.spiral.chord(self.release_theta, swept)
         if self.release_point is not None and self.foot_point is not None:
             (x1, z1), (x2, z2), at_foot = self.release_point, self.foot_point, np.equal(s, self.length)
             dx, dz = np.where(at_foot, x2 - x1, dx), np.where(at_foot, z2 - z1, dz)
