@@ -435,3 +435,34 @@ def test_each_of_the_three_quadratures_serves_some_random_lanes(monkeypatch):
     time = exact_lanes.travel_time(lanes, psi_end, speed_end)
     assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_lanes.QUADRATURE_TOLERANCE
     assert psi_end.size > 15_000 and used[21] > 4000 and used[80] > 400
+
+
+@pytest.mark.parametrize("excess", [1e-9, 1e-12, 1e-15])
+@pytest.mark.parametrize("k, release_deg", [(0.3, 45.0), (-0.5, 60.0), (2.0, 20.0)])
+def test_a_creep_from_rest_just_past_the_threshold_is_its_limit(k, release_deg, excess):
+    """µ a few ulps to 1e-8 below tan β0: the closed form has lost its digits (it failed, or gave a
+    stop 100× too far at 1e-12); the creep's limit agrees with mpmath's motion to O(k d), d = β0 − φ,
+    and to the rounding of d itself (an ulp of β0 over d: the input says no more)."""
+    problem = spiral_slope(200.0, k, release_deg, math.tan(math.radians(release_deg) - excess))
+    lanes = SpiralIntegrals.of([problem])
+    d = float(lanes.slope_excess[0])
+    run, oracle = solve_exact([problem])[0], simulate_exact(problem)
+    assert run.released and not run.reached_foot and run == dataclasses.replace(oracle, problem=run.problem)
+    mp = mpmath.mp
+    mp.dps = 50
+    mu, radius, slope = mp.mpf(problem.friction.mu), mp.mpf(lanes.release_radius[0]), mp.mpf(lanes.release_slope[0])
+    m, d_exact = mp.mpf(problem.track.spiral.k) + 2 * mu, slope - mp.atan(mu)
+    a1, a2 = mp.sin(d_exact) - m * mp.cos(d_exact), mp.cos(d_exact) + m * mp.sin(d_exact)
+
+    def q(psi):  # at twice the digits, as in high_precision_time
+        with mp.workdps(100):
+            value = 2 * mp.sqrt(1 + mu * mu) / (1 + m * m) * (a1 * mp.sin(psi) - a2 * (mp.exp(-m * psi) - mp.cos(psi)))
+        return +value
+
+    with mp.workdps(100):
+        end = mp.findroot(q, 2 * d_exact)
+    growth = mp.mpf(problem.track.spiral.k)
+    time = mp.quad(lambda psi: mp.re(mp.sqrt(radius * mp.exp(growth * psi) / (G * q(psi)))), [0, end / 2, end])
+    tolerance = 3.0 * (1.0 + abs(k)) * d + 4.0 * np.spacing(problem.release_slope) / d
+    assert_allclose(run.s_curve, float(radius * end), rtol=tolerance)
+    assert_allclose(run.t_stop, float(time), rtol=tolerance)

@@ -165,8 +165,41 @@ def _maximum(function, grid) -> float:
     return max(value, float(values[best]))
 
 
+#: A block released from rest with ``β0 − φ`` below this [rad] creeps: :func:`creep` is its motion.
+CREEP = 1e-8
+
+
+def creep(slope_excess, release_slope, mu, release_radius, gravity) -> dict:
+    """The motion of a block released from rest where ``d = β0 − φ`` is tiny, to leading order in ``d``
+    (:func:`~.runout.finish`'s keywords; numbers or arrays).
+
+    ``Q ≈ √(1+µ²) ψ (2d − ψ)`` (the Taylor series of the first integral: ``Q'(0) = 2√(1+µ²) sin d``,
+    ``Q''(0) ≈ −2√(1+µ²)``), so the block stops at ``ψ = 2d`` after ``t = π √(R_c0 / (g √(1+µ²)))``,
+    the half-period of a small oscillation, whatever ``d``; its largest ``Q`` is ``√(1+µ²) d²``, at
+    ``ψ = d``. The terms neglected are ``O(d)`` relative: below ``CREEP`` the closed form of
+    :class:`SpiralFirstIntegral`, a difference of terms ``1/d`` times larger than ``Q``, is worse.
+    """
+    stretch = np.hypot(1.0, mu)
+    largest = stretch * slope_excess * slope_excess
+    return {
+        "reached_foot": np.zeros(np.shape(slope_excess), dtype=bool),
+        "v_foot": np.zeros(np.shape(slope_excess)),
+        "t_end": math.pi * np.sqrt(release_radius / (gravity * stretch)),
+        "s_curve": 2.0 * slope_excess * release_radius,
+        "v_max": np.sqrt(gravity * release_radius * largest),
+        "peak_amplification": 1.0 + largest / np.cos(release_slope - slope_excess),
+        "peak_normal": np.cos(release_slope - 2.0 * slope_excess),
+    }
+
+
 def _solve_spiral(problem: Problem) -> Runout:
     track = problem.track
+    excess = track.release_slope - math.atan(problem.friction.mu)
+    if problem.release_speed == 0.0 and excess < CREEP:
+        row = creep(
+            excess, track.release_slope, problem.friction.mu, track.release_radius_of_curvature, problem.gravity
+        )
+        return finish(problem, "exact", **{name: np.asarray(value).item() for name, value in row.items()})
     integral = SpiralFirstIntegral(track, problem.friction.mu, problem.gravity, problem.release_speed)
     psi_foot = track.spiral.foot_theta - track.release_theta
     grid = _grid(psi_foot)

@@ -38,7 +38,7 @@ from functools import cache, cached_property
 
 import numpy as np
 
-from .exact import SOLVERS, exact_solver, half_time_nodes
+from .exact import CREEP, SOLVERS, creep, exact_solver, half_time_nodes
 from .profile_exact import solve_profile_exact
 from .profile_motion import ProfileTrack
 from .runout import at_rest, finish
@@ -578,12 +578,25 @@ def spiral_columns(lanes: SpiralIntegrals):
 
     def peaks(index=slice(None)) -> dict:  # of the lanes ``index``
         speed_squared, normal, amplification = largest(lanes.take(index), psi_end[index])
-        return {
+        found = {
             "v_max": np.sqrt(np.maximum(speed_squared, 0.0)),
             "peak_amplification": amplification,
             "peak_normal": normal,
         }
+        return (
+            found
+            if crept is None
+            else {name: np.where(creeping[index], crept[name][index], found[name]) for name in found}
+        )
 
+    creeping = (lanes.release_term == 0.0) & (lanes.slope_excess < CREEP)  # from rest, just past tan β0 = µ
+    crept = (
+        creep(lanes.slope_excess, lanes.release_slope, lanes.mu, lanes.release_radius, lanes.gravity)
+        if creeping.any()
+        else None
+    )
+    if crept is not None:  # the closed form has lost its digits there: the creep's limit
+        motion = {name: np.where(creeping, crept[name], column) for name, column in motion.items()}
     return motion, peaks
 
 
