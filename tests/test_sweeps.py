@@ -105,15 +105,20 @@ def test_a_sweep_is_a_sequence_of_results():
     assert repr(swept) == "<Sweep of 3 results>"
 
 
-def test_a_value_the_first_integral_fails_fails_alone(monkeypatch):
+def break_the_motion(monkeypatch, name: str, lane: int):
+    """The swept columns of a spiral with NaN for ``name`` of the value ``lane``."""
     columns = exact_lanes.spiral_columns
 
     def broken(lanes):
         motion, peaks = columns(lanes)
-        motion["t_end"][1] = math.nan
+        motion[name][lane] = math.nan
         return motion, peaks
 
     monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, broken))
+
+
+def test_a_value_the_first_integral_fails_fails_alone(monkeypatch):
+    break_the_motion(monkeypatch, "t_end", 1)
     case = read("example2-frictional-spiral")
     with pytest.raises(runout.SimulationError, match="no finite number"):
         runout.sweep_mu(case, [0.1, 0.2, 0.3], method="exact")
@@ -176,14 +181,7 @@ def test_a_sweep_takes_any_iterable_of_numbers_and_slices_to_a_sweep():
 
 
 def test_the_inputs_of_a_value_that_failed_are_in_its_columns(monkeypatch):
-    columns = exact_lanes.spiral_columns
-
-    def broken(lanes):
-        motion, peaks = columns(lanes)
-        motion["v_foot"][0] = math.nan
-        return motion, peaks
-
-    monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, broken))
+    break_the_motion(monkeypatch, "v_foot", 0)
     swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.2], method="exact", errors="return")
     assert swept.column("mu").tolist() == [0.1, 0.2] and swept.column("release_slope_deg").tolist() == [45.0, 45.0]
     assert np.isnan(swept.column("L")[0]) and not swept.column("reached_foot")[0]
