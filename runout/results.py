@@ -67,6 +67,24 @@ def release_slope_deg(case: Case) -> float:
     return math.degrees(case.problem.release_slope) if given is None else given
 
 
+def inputs(case: Case) -> dict:
+    """What the records of ``case`` say of its input, whatever its result: µ and its angle (the
+    sweep's ``phi_deg``, Heim's ``heim_angle_deg``), the release slope, Voellmy's ξ and h, the
+    sphere's transition slope (1.15) and a profile's smoothing."""
+    problem, mu = case.problem, case.problem.friction.mu
+    angle = math.degrees(math.atan(mu))
+    return {
+        "mu": mu,
+        "phi_deg": angle,
+        "heim_angle_deg": angle,
+        "release_slope_deg": release_slope_deg(case),
+        "xi": getattr(problem.friction, "xi", None),
+        "thickness": getattr(problem.friction, "thickness", None),
+        "transition_slope_deg": math.degrees(float(sphere.transition_slope(mu))),
+        "smoothing_rms": getattr(problem.track, "smoothing_rms", None),
+    }
+
+
 @dataclass(frozen=True)
 class Result:
     """The run-out of one case. Physics quantities read through: ``result.v_foot``, ``result.H_over_L``, …
@@ -95,7 +113,7 @@ class Result:
     def values(self) -> dict:
         """Every key of the contract in SI units: floats as computed (``inf`` for an unbounded
         run-out), None where a value does not exist."""
-        run, problem = self.run, self.case.problem
+        run, problem, given = self.run, self.case.problem, inputs(self.case)
         record = {
             "name": self.case.name,
             "source": self.case.source,
@@ -107,11 +125,11 @@ class Result:
             "released": run.released,
             "reached_foot": run.reached_foot,
             "law": problem.friction.law,
-            "mu": problem.friction.mu,
-            "xi": getattr(problem.friction, "xi", None),
-            "thickness": getattr(problem.friction, "thickness", None),
+            "mu": given["mu"],
+            "xi": given["xi"],
+            "thickness": given["thickness"],
             "curvature": problem.curvature,
-            "release_slope_deg": release_slope_deg(self.case),
+            "release_slope_deg": given["release_slope_deg"],
             "v_foot": run.v_foot,
             "v_max": run.v_max,
             "t_foot": run.t_foot,
@@ -123,10 +141,10 @@ class Result:
             "L": run.L,
             "H_over_L": run.H_over_L,
             "travel_angle_deg": _degrees(run.travel_angle),
-            "heim_angle_deg": math.degrees(math.atan(problem.friction.mu)),
+            "heim_angle_deg": given["heim_angle_deg"],
             "peak_amplification": run.peak_amplification,
             "peak_N_over_W": run.peak_N_over_W,
-            "transition_slope_deg": math.degrees(run.transition_slope),
+            "transition_slope_deg": given["transition_slope_deg"],
             "transition": _point(run.transition_point),
             "release": _point(run.release),
             "foot": _point(run.foot),
@@ -135,7 +153,7 @@ class Result:
             "reversals": run.reversals,
             "flights": list(run.flights),
             "ran_past_profile": run.ran_past_profile,
-            "smoothing_rms": getattr(problem.track, "smoothing_rms", None),
+            "smoothing_rms": given["smoothing_rms"],
             "angular_acceleration_release": None,
         }
         if self.case.sphere_radius is not None:
@@ -155,7 +173,7 @@ class Result:
         return {
             "name": self.case.name,
             "mu": mu,
-            "phi_deg": math.degrees(math.atan(mu)),
+            "phi_deg": inputs(self.case)["phi_deg"],
             "released": run.released,
             "motion": self.motion,
             "reached_foot": run.reached_foot,

@@ -18,7 +18,7 @@ from .api import SimulationError, with_friction_coefficient
 from .cases import Case
 from .physics.sphere import transition_slope
 from .physics.swept import FIELDS, PEAK_FIELDS, SweptRuns
-from .results import Result, release_slope_deg
+from .results import Result, inputs
 
 #: The keys of a record (SPEC §2.2, with the sweep's ``phi_deg`` and ``heim_excess``) that ``column`` gives.
 NUMBERS = (
@@ -131,23 +131,6 @@ def _swept_column(case: Case, runs: SweptRuns, key: str):
 def _check_key(key: str) -> None:
     if key not in NUMBERS and key not in FLAGS:
         raise KeyError(f"a sweep's column is one of {', '.join(NUMBERS + FLAGS)}; got {key!r}")
-
-
-def inputs(case: Case) -> dict:
-    """What the records of ``case`` say of its input, whatever its result: the keys of :data:`INPUTS`
-    (see :meth:`.Result.values`)."""
-    problem, mu = case.problem, case.problem.friction.mu
-    angle = math.degrees(math.atan(mu))
-    return {
-        "mu": mu,
-        "phi_deg": angle,
-        "heim_angle_deg": angle,
-        "release_slope_deg": release_slope_deg(case),
-        "xi": getattr(problem.friction, "xi", None),
-        "thickness": getattr(problem.friction, "thickness", None),
-        "transition_slope_deg": math.degrees(float(transition_slope(mu))),
-        "smoothing_rms": getattr(problem.track, "smoothing_rms", None),
-    }
 
 
 def _record(item) -> dict:

@@ -82,6 +82,7 @@ def test_the_columns_cover_every_number_and_flag_of_a_record():
     numbers = {key for key, value in keys if isinstance(value, (int, float)) and not isinstance(value, bool)}
     flags = {key for key, value in keys if isinstance(value, bool)}
     assert numbers - {"document"} <= set(sweeps.NUMBERS) and flags == set(sweeps.FLAGS)
+    assert set(sweeps.INPUTS) == set(runout.results.inputs(read("profile-counter-slope")))
     with pytest.raises(KeyError, match="one of mu, phi_deg"):
         runout.sweep_mu(read("example2-frictional-spiral"), [0.3]).column("motion")
 
