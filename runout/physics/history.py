@@ -91,7 +91,10 @@ def _flat_rows(result: Runout, dt: float | None) -> dict:
     else:
         grid = np.arange(np.floor(result.t_foot / dt) + 1.0, np.ceil(end / dt)) * dt
         times = np.concatenate(([result.t_foot], grid[(grid > result.t_foot) & (grid < end)], [end]))
-    distance, speed, acceleration = problem.friction.flat_motion(result.v_foot, g, times - result.t_foot)
+    elapsed = times - result.t_foot
+    if not result.unbounded:  # the last row is the stop: t_stop − t_foot may round below the flat's duration
+        elapsed[-1] = problem.friction.flat_runout(result.v_foot, g)[1]
+    distance, speed, acceleration = problem.friction.flat_motion(result.v_foot, g, elapsed)
     x_foot, z_foot = result.foot
     return {
         "t": times,
