@@ -20,8 +20,10 @@ import numpy as np
 import yaml
 
 from .physics.friction import Coulomb
+from .physics.profile import check_profile_scale
 from .physics.runout import Problem
 from .physics.spiral import LogSpiral, TwoPointFit, fit_two_points
+from .physics.survey import check_points, default_reading, smoothing_for
 from .physics.tracks import PlaneTrack, SpiralTrack
 from .physics.voellmy import Voellmy
 
@@ -396,17 +398,23 @@ def _friction(document: dict):
 
 
 def _profile_points(spec: dict, source: str):
-    """The survey's x and z [m], inline (``points``) or from a CSV file beside the case (``csv``)."""
+    """The survey's x and z [m], inline (``points``) or from a CSV file beside the case (``csv``),
+    and a note of the columns read where the file's header left a choice."""
     where = "track.profile"
     given = _one_of(spec, ("points", "csv"), where)
     if given == "points":
-        return _number_pairs(spec["points"], f"{where}.points", "x and z")
+        return (*_number_pairs(spec["points"], f"{where}.points", "x and z"), None)
     path = _beside(source, spec, "csv", where)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
         raise _Invalid(f"{where}.csv", f"cannot read {path}: {getattr(error, 'strerror', None) or error}") from None
-    return _csv_columns(text, f"{where}.csv", path)
+    from .profile_csv import ProfileCsvError, read_profile_csv  # only for profiles from CSV files
+
+    try:
+        return read_profile_csv(text)
+    except ProfileCsvError as error:
+        raise _Invalid(f"{where}.csv", f"{path}: {error}") from None
 
 
 def _number_pairs(points, where: str, names: str) -> np.ndarray:
@@ -427,53 +435,27 @@ def _beside(source: str, spec: dict, key: str, where: str) -> Path:
     return base / spec[key]
 
 
-def _csv_columns(text: str, where: str, path) -> np.ndarray:
-    """Columns x, z of a CSV text. A first line that is not numbers is a header: with columns
-    named x and z those are taken (a GIS export's x, y, z), else the first two."""
-    rows = [
-        (number, [cell.strip() for cell in line.split(",")])
-        for number, line in enumerate(text.splitlines(), start=1)
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
-    columns = (0, 1)
-    if rows and not _numbers(rows[0][1][:2]):
-        header = [cell.lower() for cell in rows.pop(0)[1]]
-        if "x" in header and "z" in header:
-            columns = (header.index("x"), header.index("z"))
-        elif len(header) > 2:
-            raise _Invalid(where, f"{path}: the header {_show(','.join(header))} has no columns named x and z")
-    values = []
-    for number, row in rows:
-        picked = [row[column] for column in columns if column < len(row)]
-        if not _numbers(picked):
-            raise _Invalid(where, f"{path}: line {number}: expected numbers x, z, got {_show(','.join(row))}")
-        values.append([float(cell) for cell in picked])
-    return np.array(values, dtype=float).reshape(-1, 2).T
-
-
-def _numbers(cells) -> bool:
-    """Whether ``cells`` are two numbers."""
-    try:
-        return len(cells) == 2 and all(isinstance(float(cell), float) for cell in cells)
-    except ValueError:
-        return False
-
-
 def _only_track(document: dict) -> None:
     _check_keys(document["track"], TRACK_KINDS, "track")
     if len(document["track"]) > 1:
         raise _Invalid("track", f"give exactly one of {', '.join(TRACK_KINDS)}")
 
 
+PROFILE_KEYS = ("points", "csv", "reading", "smoothing", "foot_x")
+DEM_KEYS = ("raster", "path", "points", "spacing", "reading", "smoothing", "foot_x")
+
+
 def _profile_track(document: dict, source: str):
-    """The profile track from ``track.profile``, ``release`` and ``restitution``; and the release speed."""
-    spec = _mapping(document["track"]["profile"], "track.profile", ("points", "csv", "smoothing", "foot_x"))
+    """The profile track from ``track.profile``, ``release`` and ``restitution``; the release speed; notes."""
+    spec = _mapping(document["track"]["profile"], "track.profile", PROFILE_KEYS)
     _only_track(document)
-    x, z = _profile_points(spec, source)
-    return _on_profile(document, spec, x, z, "track.profile")
-
-
-DEM_KEYS = ("raster", "path", "points", "spacing", "smoothing", "foot_x")
+    x, z, note = _profile_points(spec, source)
+    try:
+        x, z = check_points(x, z)
+    except ValueError as error:
+        raise _Invalid("track.profile", str(error)) from None
+    track, speed = _on_profile(document, spec, x, z, "track.profile", default_reading(x, z))
+    return track, speed, () if note is None else (f"track.profile.csv: {note}",)
 
 
 def _dem_track(document: dict, source: str):
@@ -494,34 +476,81 @@ def _dem_track(document: dict, source: str):
 
     try:
         profile = dem.read_profile(raster, path, None if points is None else points.tolist(), spacing)
-    except dem.DemError as error:
+        x, z = check_points(profile.x, profile.z)
+    except (dem.DemError, ValueError) as error:
         raise _Invalid(where, str(error)) from None
-    track, speed = _on_profile(document, spec, profile.x, profile.z, where)
+    track, speed = _on_profile(document, spec, x, z, where, ("smooth", profile.smoothing), profile.band)
     return track, speed, profile.path
 
 
 @lru_cache(maxsize=16)
-def _fitted(ground_class, x: bytes, z: bytes, smoothing: float | None):
-    """The fitted ground line of these points, built once: a sweep or a Monte Carlo study over
+def _ground(reading: str, x: bytes, z: bytes, smoothing: float):
+    """The ground line of these points as read, built once: a sweep or a Monte Carlo study over
     one profile's friction rebuilds the case for every value, not its line."""
-    return ground_class(np.frombuffer(x), np.frombuffer(z), smoothing)
+    from .physics.polyline import PolylineGround
+    from .physics.profile import SplineGround
+
+    x, z = np.frombuffer(x), np.frombuffer(z)
+    return PolylineGround(x, z) if reading == "polyline" else SplineGround(x, z, smoothing)
 
 
-def _on_profile(document: dict, spec: dict, x, z, where: str):
-    """The profile track through the points ``x``, ``z`` with the case's release, foot and restitution."""
-    from .physics.profile import ProfileGround, check_profile_scale, release_at
-    from .physics.profile_motion import ProfileTrack
+READINGS = ("polyline", "smooth")
+#: A smooth reading may leave the planes between the survey points by this much [m], or by
+#: BAND_SMOOTHINGS times its smoothing if more; beyond, the case is refused.
+BAND, BAND_SMOOTHINGS = 0.5, 5.0
 
-    smoothing = (
-        _number(spec, "smoothing", where, low=0.0, allowed="an RMS misfit >= 0 in metres")
-        if "smoothing" in spec
-        else None
-    )
+
+def _read_ground(spec: dict, where: str, x, z, default: tuple, band=(None, None)):
+    """The survey read as ``spec`` says (``reading``, ``smoothing``), else as ``default`` (reading, smoothing).
+
+    A smooth reading must stay within :data:`BAND` of the ground it reads: the planes between the
+    points, or ``band`` (x, z) where the ground is known between them (a DEM).
+    """
+    reading = spec.get("reading")
+    if reading is not None and reading not in READINGS:
+        raise _Invalid(
+            f"{where}.reading",
+            f"must be polyline (planes between the survey points) or smooth (a smoothing spline, for dense"
+            f" noisy data), got {_show(reading)}",
+        )
+    smoothing = None
+    if "smoothing" in spec:
+        smoothing = _number(spec, "smoothing", where, low=0.0, allowed="an RMS misfit >= 0 in metres")
+        if reading == "polyline" and smoothing > 0.0:
+            raise _Invalid(
+                f"{where}.smoothing", "applies to reading: smooth; the planes of a polyline pass through every point"
+            )
+    if reading is None:
+        reading = default[0] if smoothing is None else ("polyline" if smoothing == 0.0 else "smooth")
+    if reading == "smooth" and smoothing is None:
+        smoothing = default[1] if default[0] == "smooth" else smoothing_for(x, z)
     try:
-        ground = _fitted(ProfileGround, np.asarray(x, float).tobytes(), np.asarray(z, float).tobytes(), smoothing)
+        ground = _ground(reading, np.asarray(x, float).tobytes(), np.asarray(z, float).tobytes(), smoothing or 0.0)
         check_profile_scale(ground)
     except ValueError as error:
         raise _Invalid(where, str(error)) from None
+    if reading == "smooth":
+        excursion, at = ground.band_excursion(*band)
+        allowed = max(BAND, BAND_SMOOTHINGS * ground.smoothing)
+        if excursion > allowed:
+            ground_read = "the survey" if band[0] is None else "the raster along the path"
+            remedy = "give more smoothing" if band[0] is None else "sample more finely (spacing) or give more smoothing"
+            raise _Invalid(
+                where,
+                f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m (allowed"
+                f" {allowed:.3g} m: {BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m): a spline"
+                " through these points invents ground between them; read them as planes (reading: polyline)"
+                f" or {remedy}",
+            )
+    return ground
+
+
+def _on_profile(document: dict, spec: dict, x, z, where: str, default: tuple, band=(None, None)):
+    """The profile track through the points ``x``, ``z`` with the case's release, foot and restitution."""
+    from .physics.profile import release_at
+    from .physics.profile_motion import ProfileTrack
+
+    ground = _read_ground(spec, where, x, z, default, band)
     release = _mapping(document.get("release", {}), "release", ("x", "v0"))
     speed = _number(release, "v0", "release", low=0.0, allowed="a speed >= 0 in m/s") if "v0" in release else 0.0
     start = _number(release, "x", "release", allowed="metres along the profile") if "x" in release else float(x[0])
@@ -544,23 +573,23 @@ def _on_profile(document: dict, spec: dict, x, z, where: str):
     return ProfileTrack(ground, s_release, foot, *factors), speed
 
 
-#: How far [m] a fitted ground line may leave the survey's own heights before the reader warns.
-OVERSHOOT = 1.0
-
-
-def _fit_warnings(track, kind: str) -> tuple:
-    """A warning where a profile's fitted line overshoots its survey (beyond 1 m and 3 × its misfit)."""
-    ground = getattr(track, "ground", None)
-    if ground is None:
-        return ()
-    excursion, point = ground.largest_excursion()
-    if excursion <= max(OVERSHOOT, 3.0 * ground.smoothing_rms):
-        return ()
-    return (
-        f"track.{kind}: the fitted line leaves the survey's heights by {excursion:.3g} m after point {point}"
-        f" (x = {ground.x[point - 1]:g} m): a quintic overshoots at a sharp break of slope, and a fast block"
-        " takes the bump for a crest; survey more densely there, or give smoothing",
-    )
+def _check_release_downhill(problem: Problem, kind: str) -> None:
+    """Refuse a block released from rest where the ground rises in +x: x runs downhill on a profile."""
+    if kind not in ("profile", "dem") or problem.release_speed > 0.0 or not problem.released:
+        return
+    slope = problem.release_slope
+    if slope < 0.0:
+        x = float(problem.track.position(0.0)[0])
+        given = (
+            "is the profile given uphill-first? Reverse it"
+            if kind == "profile"
+            else "is the path drawn uphill? Draw it"
+        )
+        raise _Invalid(
+            "release",
+            f"the ground rises from the release in +x (slope {math.degrees(slope):.4g}° at x = {x:g} m), and x runs"
+            f" downhill along a profile: {given} from the top down, or release the block where the ground falls",
+        )
 
 
 def _flag(document: dict, key: str, default: bool) -> bool:
@@ -725,10 +754,10 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         gravity = STANDARD_GRAVITY
         if "g" in document:
             gravity = _number(document, "g", "", low=0.0, low_open=True, allowed="a positive acceleration in m/s²")
-        map_path = None
+        map_path, notes = None, ()
         if isinstance(document.get("track"), dict) and "profile" in document["track"]:
             kind = "profile"
-            track, speed = _profile_track(document, source)
+            track, speed, notes = _profile_track(document, source)
         elif isinstance(document.get("track"), dict) and "dem" in document["track"]:
             kind = "dem"
             track, speed, map_path = _dem_track(document, source)
@@ -746,9 +775,9 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         if "sphere_radius" in document:
             sphere_radius = _number(document, "sphere_radius", "", **_POSITIVE)
         problem = Problem(track, friction, gravity, speed, curvature)
+        _check_release_downhill(problem, kind)
         uncertain = _uncertain(document, source, index, str(name))
         given_slope = _given_release_slope_deg(document, kind)
-        notes = _fit_warnings(track, kind)
         return Case(
             str(name), source, index, kind, problem, sphere_radius, document, given_slope, uncertain, map_path, notes
         )

@@ -5,11 +5,16 @@ in metres. The path is a LineString in a GeoJSON file (read here, so that a file
 ``crs`` member can be taken in the raster's CRS), a shapefile or a GeoPackage (pyogrio), or
 the case's inline points. Both must be in one projected CRS in metres.
 
-The ground is sampled by bilinear interpolation between cell centres (the raster's values
-stand for its cells' centres) at equal steps of at most ``spacing`` metres of horizontal
-distance along the path, from its first vertex to its last. The samples are a profile:
+The ground is sampled by cubic convolution between cell centres (Keys 1981, a = −½; the
+raster's values stand for its cells' centres): C¹, through the cell values, exact for
+quadratic surfaces, and local (a sample depends on the 4 × 4 cells around it), so that a
+cell without data costs only the samples next to it. The samples are taken at equal steps
+of at most ``spacing`` metres of horizontal distance along the path, from its first vertex
+to its last, at any spacing: finer than the cells they add no facets. They are a profile:
 x is the distance along the path, z the height. :class:`MapPath` keeps the way back from
-x to the map, for the results.
+x to the map, for the results. The profile's default reading is smooth, with the noise the
+raster shows at its own cell spacing (and, for heights stored in whole units, the
+quantisation's 1/√12 of a unit) as the smoothing.
 
 rasterio, shapely and pyogrio are the ``gis`` extra: this module imports them only inside
 the functions that read files, and is itself imported only for ``dem`` cases.
@@ -32,6 +37,8 @@ INSTALL_HINT = "pip install 'runout[gis]'"
 FEWEST_INTERVALS = 3
 #: Most samples along one path.
 MOST_SAMPLES = 200_000
+#: Samples of the raster per cell (or per sampling step, if finer) that a smooth reading must stay close to.
+BAND_SAMPLES = 4
 #: How far a sample may lie outside the cell centres and still count as on them [cells].
 EDGE_TOLERANCE = 1e-9
 
@@ -108,11 +115,14 @@ class MapPath:
 
 @dataclass(frozen=True, eq=False)
 class DemProfile:
-    """The ground sampled along a path: ``x`` [m] along it, heights ``z`` [m], and the path."""
+    """The ground sampled along a path: ``x`` [m] along it, heights ``z`` [m], the path, and the
+    smoothing [m] of its default reading (the raster's noise at its own cell spacing)."""
 
     x: np.ndarray
     z: np.ndarray
     path: MapPath
+    smoothing: float
+    band: tuple  #: (x, z) of the raster sampled at a quarter of the spacing: the ground a reading must stay on
 
 
 def crs_name(crs) -> str:
@@ -122,6 +132,25 @@ def crs_name(crs) -> str:
         return ":".join(authority)
     found = re.match(r'\s*\w+\[\s*"([^"]*)"', crs.to_wkt())
     return found.group(1) if found else crs.to_wkt()
+
+
+def horizontal(crs):
+    """The horizontal part of a compound CRS (projected + vertical datum, as many national DEMs
+    have), else the CRS itself: a path in the projected CRS alone is on the same map."""
+    from rasterio.crs import CRS
+
+    wkt = crs.to_wkt()
+    if not wkt.startswith(("COMPD_CS[", "COMPOUNDCRS[")):
+        return crs
+    start = min((wkt.find(key) for key in ("PROJCS[", "PROJCRS[", "GEOGCS[", "GEOGCRS[") if key in wkt), default=-1)
+    if start < 0:
+        return crs
+    depth = 0
+    for end in range(wkt.index("[", start), len(wkt)):
+        depth += {"[": 1, "]": -1}.get(wkt[end], 0)
+        if depth == 0:
+            return CRS.from_wkt(wkt[start : end + 1])
+    return crs
 
 
 def check_raster_crs(crs, raster) -> None:
@@ -146,11 +175,13 @@ def check_raster_crs(crs, raster) -> None:
 def read_profile(raster, path=None, points=None, spacing=None) -> DemProfile:
     """The ground along the path on the raster; ``path`` a file or ``points`` ``[[E, N], ...]`` in the raster's CRS.
 
-    ``spacing`` [m] defaults to the raster's (smaller) cell size and may not be finer.
-    Raises :class:`DemError` naming the file at fault.
+    ``spacing`` [m] defaults to the raster's (smaller) cell size. Raises :class:`DemError`
+    naming the file at fault.
     """
     _gis()  # before anything else, so that a missing extra is said first
     import rasterio
+
+    from .physics.survey import smoothing_for
 
     raster = Path(raster)
     with warnings.catch_warnings():  # a file without georeferencing: check_raster_crs says so, in one line
@@ -172,28 +203,23 @@ def read_profile(raster, path=None, points=None, spacing=None) -> DemProfile:
             raise DemError(str(error) if path is None else f"{path}: {error}") from None
         if path is not None:
             check_not_degrees(map_path, dataset, path)
-        spacing = check_spacing(spacing, min(dataset.res), raster)
-        x = sample_distances(map_path.length, spacing)
+        cell = min(dataset.res)
+        x = sample_distances(map_path.length, cell if spacing is None else spacing)
         z = sample_heights(dataset, *map_path.position(x), x, raster)
-    return DemProfile(x, z, map_path)
+        at_cells = x if spacing is None else sample_distances(map_path.length, cell)
+        z_cells = z if spacing is None else sample_heights(dataset, *map_path.position(at_cells), at_cells, raster)
+        smoothing = smoothing_for(at_cells, z_cells, quantisation(dataset) / math.sqrt(12.0))
+        fine = sample_distances(map_path.length, min(cell, x[1] - x[0]) / BAND_SAMPLES)
+        band = fine, sample_heights(dataset, *map_path.position(fine), fine, raster)
+    return DemProfile(x, z, map_path, smoothing, band)
 
 
-def check_spacing(spacing: float | None, cell: float, raster) -> float:
-    """The sampling step [m]: the cell size by default; finer is refused.
-
-    Between cell centres bilinear interpolation adds no ground, only the kinks between its
-    facets, and a fast block takes each for a crest: on the bundled example, sampled every
-    half cell, it leaves the ground 47 times and runs out 300 m further.
-    """
-    if spacing is None:
-        return cell
-    if spacing < cell * (1.0 - 1e-9):
-        raise DemError(
-            f"{raster}: a spacing of {spacing:g} m is finer than the raster's cells ({cell:g} m): between cell"
-            " centres bilinear interpolation adds no ground, only kinks between its facets, which a fast block"
-            f" takes for crests; give at least {cell:g} m (the default)"
-        )
-    return spacing
+def quantisation(dataset) -> float:
+    """The step [m] in which the raster stores heights: its scale for an integer band (SRTM and many
+    national DEMs store whole metres), 0 for floating point."""
+    if not np.issubdtype(np.dtype(dataset.dtypes[0]), np.integer):
+        return 0.0
+    return abs(float(dataset.scales[0] or 1.0))
 
 
 def sample_distances(length: float, spacing: float) -> np.ndarray:
@@ -208,10 +234,11 @@ def sample_distances(length: float, spacing: float) -> np.ndarray:
 
 
 def sample_heights(dataset, easting, northing, distance, raster) -> np.ndarray:
-    """Heights [m] of band 1 at the points, bilinear between the centres of the four cells around each.
+    """Heights [m] of band 1 at the points, by cubic convolution on the 4 × 4 cells around each.
 
-    Reads only the window of the raster that the points cover. Raises :class:`DemError`
-    at the first point outside the cell centres or next to a cell without data.
+    Reads only the window of the raster that the points cover (and two cells around it).
+    Raises :class:`DemError` at the first point outside the cell centres or next to a cell
+    without data.
     """
     from rasterio.windows import Window
 
@@ -227,18 +254,15 @@ def sample_heights(dataset, easting, northing, distance, raster) -> np.ndarray:
         )
     u = np.clip(u, 0.0, dataset.width - 1)
     v = np.clip(v, 0.0, dataset.height - 1)
-    left = np.minimum(np.floor(u).astype(np.intp), max(dataset.width - 2, 0))
-    top = np.minimum(np.floor(v).astype(np.intp), max(dataset.height - 2, 0))
-    window_left, window_top = int(left.min()), int(top.min())
-    width = min(int(left.max()) + 2, dataset.width) - window_left
-    height = min(int(top.max()) + 2, dataset.height) - window_top
-    window = Window(window_left, window_top, width, height)
+    left, top = max(int(np.floor(u.min())) - 1, 0), max(int(np.floor(v.min())) - 1, 0)
+    right = min(int(np.floor(u.max())) + 3, dataset.width)
+    bottom = min(int(np.floor(v.max())) + 3, dataset.height)
+    window = Window(left, top, right - left, bottom - top)
     try:
         band = dataset.read(1, window=window, masked=True).astype(float)
     except Exception as error:  # noqa: BLE001 - rasterio's and GDAL's errors alike mean: the cells cannot be read
         raise DemError(f"{raster}: cannot read the raster's heights ({error})") from None
-    cells = np.ma.filled(band, np.nan)
-    heights = _bilinear(cells, u - window_left, v - window_top, left - window_left, top - window_top)
+    heights = cubic_convolution(np.ma.filled(band, np.nan), u - left, v - top)
     missing = ~np.isfinite(heights)
     if np.any(missing):
         first = int(np.flatnonzero(missing)[0])
@@ -249,24 +273,52 @@ def sample_heights(dataset, easting, northing, distance, raster) -> np.ndarray:
     return heights
 
 
+def _keys(t) -> np.ndarray:
+    """Keys' cubic convolution weights (a = −½) of the four cells at offsets −1, 0, 1, 2 for a
+    point at fraction ``t`` ∈ [0, 1) of the way from cell 0 to cell 1; shape (4, points)."""
+    return np.array([
+        ((-0.5 * t + 1.0) * t - 0.5) * t,
+        (1.5 * t - 2.5) * t * t + 1.0,
+        ((-1.5 * t + 2.0) * t + 0.5) * t,
+        (0.5 * t - 0.5) * t * t,
+    ])  # fmt: skip
+
+
+def cubic_convolution(cells, u, v) -> np.ndarray:
+    """Heights at ``(u, v)`` (columns, rows from the first cell centre of ``cells``) by cubic convolution.
+
+    Beyond the outermost cells the rows and columns are Keys' extrapolation, ``f₋₁ = 3f₀ − 3f₁ + f₂``
+    (which keeps the third-order accuracy at the edges). A cell without data (NaN) makes the
+    height NaN only where its weight is not zero.
+    """
+    padded = _extended(_extended(cells, 0), 1)
+    column = np.clip(np.floor(u).astype(np.intp), 0, max(cells.shape[1] - 2, 0))
+    row = np.clip(np.floor(v).astype(np.intp), 0, max(cells.shape[0] - 2, 0))
+    across, down = _keys(u - column), _keys(v - row)
+    height = np.zeros(np.shape(u))
+    for i in range(4):
+        for j in range(4):
+            weight = down[i] * across[j]
+            value = padded[row + i, column + j]  # padded index = cell index + 1: offsets −1..2
+            height = height + np.where(weight != 0.0, weight * value, 0.0)
+    return height
+
+
+def _extended(cells, axis: int) -> np.ndarray:
+    """``cells`` with one row (``axis`` 0) or column (1) more at each end, Keys' extrapolation."""
+    cells = np.moveaxis(cells, axis, 0)
+    if cells.shape[0] >= 3:
+        first, last = 3.0 * cells[0] - 3.0 * cells[1] + cells[2], 3.0 * cells[-1] - 3.0 * cells[-2] + cells[-3]
+    elif cells.shape[0] == 2:
+        first, last = 2.0 * cells[0] - cells[1], 2.0 * cells[-1] - cells[-2]
+    else:
+        first = last = cells[0]
+    return np.moveaxis(np.concatenate((first[None], cells, last[None])), 0, axis)
+
+
 def _apply(transform, x, y):
     """An affine transform (rasterio's) applied to coordinates, arrays alike."""
     return transform.a * x + transform.b * y + transform.c, transform.d * x + transform.e * y + transform.f
-
-
-def _bilinear(cells, u, v, left, top) -> np.ndarray:
-    """Bilinear interpolation in ``cells`` at ``(u, v)`` (columns, rows from the first centre);
-    a cell without data (NaN) makes the height NaN only where its weight is not zero."""
-    right = np.minimum(left + 1, cells.shape[1] - 1)
-    bottom = np.minimum(top + 1, cells.shape[0] - 1)
-    s, t = u - left, v - top
-    corners = (
-        ((1.0 - s) * (1.0 - t), cells[top, left]),
-        (s * (1.0 - t), cells[top, right]),
-        ((1.0 - s) * t, cells[bottom, left]),
-        (s * t, cells[bottom, right]),
-    )
-    return sum(np.where(weight > 0.0, weight * value, 0.0) for weight, value in corners)
 
 
 def check_not_degrees(map_path: MapPath, dataset, path) -> None:
@@ -290,7 +342,7 @@ def _extent(dataset) -> str:
     return (
         f"the cell centres span E {min(west, east):.10g} to {max(west, east):.10g},"
         f" N {min(south, north):.10g} to {max(south, north):.10g}"
-        " (bilinear interpolation needs the four cells around a point)"
+        " (the samples are taken between cell centres)"
     )
 
 
@@ -308,7 +360,7 @@ def read_path(path: Path, raster_crs) -> tuple[np.ndarray, np.ndarray]:
             crs = CRS.from_user_input(given)
         except CRSError as error:
             raise DemError(f"{path}: the path's CRS {given!r} is not one GDAL knows ({error})") from None
-        if crs != raster_crs:
+        if horizontal(crs) != horizontal(raster_crs):
             raise DemError(
                 f"{path}: the path is in {crs_name(crs)}, the raster in {crs_name(raster_crs)}:"
                 " they must share one projected CRS in metres (reproject the path to the raster's CRS)"

@@ -27,7 +27,7 @@ from .physics.curvature import Settings
 from .results import Result
 
 #: The quantities summarised, and the quantiles reported of each.
-QUANTITIES = ("L", "past_foot", "stop_x", "v_foot", "H_over_L", "v_max")
+QUANTITIES = ("L", "past_foot", "stop_x", "v_foot", "H_over_L", "v_max", "reach_x")
 QUANTILES = {"p05": 0.05, "p10": 0.10, "p50": 0.50, "p90": 0.90, "p95": 0.95}
 #: Refused draws allowed, as a multiple of the samples, before the study gives up.
 MOST_REDRAWS = 10
@@ -133,7 +133,7 @@ def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
 
 
 _OUTCOME_NAMES = ("released", "reached_foot", "unbounded", "L", "H", "H_over_L", "stop_x", "stop_z", "past_foot",
-                  "v_foot", "v_max")  # fmt: skip
+                  "v_foot", "v_max", "reach_x")  # fmt: skip
 
 
 def _outcome(result: Result) -> tuple:
@@ -141,6 +141,7 @@ def _outcome(result: Result) -> tuple:
     run = result.run
     length, height = run.L, run.H
     stop = run.stop or (math.inf, math.nan)
+    reach = run.reach or (math.inf, math.nan, math.nan)  # None: an unbounded run-out
     return (
         run.released,
         run.reached_foot,
@@ -153,6 +154,7 @@ def _outcome(result: Result) -> tuple:
         stop[0] - run.foot[0],
         run.v_foot if run.reached_foot else math.nan,
         run.v_max,
+        reach[0],
     )
 
 
@@ -183,18 +185,24 @@ class Study:
         """For each of :data:`QUANTITIES`, its :func:`summary` over the samples where it exists."""
         return {name: summary(self.outcomes[name]) for name in QUANTITIES}
 
-    def exceedance(self, x: float) -> tuple[float, tuple[float, float]]:
+    def exceedance(self, x: float, of: str = "stop_x") -> tuple[float, tuple[float, float]]:
         """P(stop beyond ``x``): the share of samples stopping at an x greater than ``x`` (an
-        unbounded run-out does), and its Wilson interval."""
-        beyond = int(np.count_nonzero(self.outcomes["stop_x"] > x))
+        unbounded run-out does), and its Wilson interval; with ``of="reach_x"``, P(reach beyond
+        ``x``): the block gets there, whether or not it slides back."""
+        beyond = int(np.count_nonzero(self.outcomes[of] > x))
         return beyond / self.samples, wilson_interval(beyond, self.samples)
 
     def values(self, beyond=()) -> dict:
-        """The record of ``runout probabilistic`` (SPEC §3.5), with P(stop beyond x) for each x of ``beyond``."""
+        """The record of ``runout probabilistic`` (SPEC §3.5), with P(stop beyond x) and P(reach beyond x)
+        for each x of ``beyond``."""
         exceedances = []
         for x in beyond:
             probability, interval = self.exceedance(x)
-            exceedances.append({"x": x, "probability": probability, "ci95": list(interval)})
+            reached, reach_interval = self.exceedance(x, "reach_x")
+            exceedances.append({
+                "x": x, "probability": probability, "ci95": list(interval),
+                "reach_probability": reached, "reach_ci95": list(reach_interval),
+            })  # fmt: skip
         return {
             "name": self.case.name,
             "samples": self.samples,

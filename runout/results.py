@@ -17,8 +17,8 @@ def motion(run: Runout) -> str:
     """One word for what the block does."""
     if not run.released:
         return "no release"
-    if getattr(run, "end", None) == "oscillating":
-        return "oscillating"
+    if getattr(run, "end", None) in ("oscillating", "bouncing"):
+        return run.end
     if not run.reached_foot:
         return "stops on slope"
     return "unbounded" if run.unbounded else "runs out"
@@ -35,6 +35,12 @@ def _stop(run: Runout, map_path):
         easting, northing = map_path.position(stop["x"])
         stop.update(easting=float(easting), northing=float(northing))
     return stop
+
+
+def _reach(run: Runout):
+    """The reach ``{x, z, t}``: the furthest point downhill, before any slide back (SPEC §3.4)."""
+    reach = run.reach
+    return None if reach is None else {"x": reach[0], "z": reach[1], "t": reach[2]}
 
 
 def _past_foot(run: Runout):
@@ -150,10 +156,12 @@ class Result:
             "foot": _point(run.foot),
             "stop": _stop(run, self.case.map_path),
             "past_foot": _past_foot(run),
+            "reach": _reach(run),
             "reversals": run.reversals,
             "flights": list(run.flights),
             "ran_past_profile": run.ran_past_profile,
             "smoothing_rms": given["smoothing_rms"],
+            "reading": getattr(problem.track, "reading", None),
             "angular_acceleration_release": None,
         }
         if self.case.sphere_radius is not None:

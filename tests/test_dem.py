@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 import yaml
 from analytic_dem import (
-    BOWL_CURVATURE,
     CRS,
     START,
     bowl,
@@ -83,30 +82,38 @@ def test_samples_are_equally_spaced_at_most_spacing_apart_from_end_to_end(raster
     assert_allclose(np.diff(default.x), 5.0)  # the cell size
 
 
-def test_a_spacing_finer_than_the_cells_is_refused(rasters):
-    with pytest.raises(runout.CaseError) as error:
-        dem_case(rasters["saddle", 10.0], spacing=5.0)
-    assert error.value.message == (
-        f"{rasters['saddle', 10.0]}: a spacing of 5 m is finer than the raster's cells (10 m): between cell centres"
-        " bilinear interpolation adds no ground, only kinks between its facets, which a fast block takes for crests;"
-        " give at least 10 m (the default)"
-    )
+@pytest.mark.parametrize("spacing", [1.0, 2.5, 5.0])
+def test_any_spacing_finer_than_the_cells_reads_the_same_smooth_ground(rasters, spacing):
+    """Cubic convolution is C¹: finer samples add no facets. On the 10 m bowl the stop moves by
+    under 1 cm from the cell spacing (measured 1e-6 m), and the reading's smoothing is the raster's."""
+    coarse = runout.simulate([dem_case(rasters["bowl", 10.0])])[0]
+    fine = runout.simulate([dem_case(rasters["bowl", 10.0], spacing=spacing)])[0]
+    assert fine.case.problem.track.ground.reading == "smooth"
+    assert fine.case.problem.track.ground.smoothing == coarse.case.problem.track.ground.smoothing
+    assert abs(fine.stop[0] - coarse.stop[0]) < 0.01
+    assert fine.flights == ()
 
 
-def test_the_bundled_example_stops_within_a_metre_whatever_the_spacing_from_one_to_two_cells():
+def test_the_bundled_example_stops_within_a_metre_whatever_the_spacing_up_to_the_cells():
     stops = [runout.simulate([with_values(runout.read_cases(EXAMPLE)[0], {"track.dem.spacing": spacing})])[0].stop[0]
-             for spacing in (5.0, 10.0)]  # fmt: skip
-    assert abs(stops[0] - stops[1]) < 1.0  # 918.6 and 917.7 m
+             for spacing in (2.5, 5.0)]  # fmt: skip
+    assert abs(stops[0] - stops[1]) < 1.0
+
+
+def test_a_spacing_coarser_than_the_cells_that_misses_the_ground_is_refused():
+    """At 10 m the spline through the 5 m gully's samples misses its rock lip by 0.72 m."""
+    with pytest.raises(runout.CaseError, match=r"the smooth reading leaves the raster along the path by 0\.7\d* m"):
+        with_values(runout.read_cases(EXAMPLE)[0], {"track.dem.spacing": 10.0})
 
 
 def test_on_a_bilinear_surface_the_stop_is_the_exact_one(rasters, exact):
-    result = runout.simulate([dem_case(rasters["saddle", 10.0], smoothing=0)])[0]
+    result = runout.simulate([dem_case(rasters["saddle", 10.0])])[0]
     assert result.stop[0] - RELEASE == pytest.approx(exact[0], abs=1e-5)
     assert result.reversals == 0
 
 
 def test_on_a_bilinear_surface_v_max_is_the_exact_one(rasters, exact):
-    result = runout.simulate([dem_case(rasters["saddle", 10.0], smoothing=0)])[0]
+    result = runout.simulate([dem_case(rasters["saddle", 10.0])])[0]
     assert result.v_max == pytest.approx(exact[1], abs=1e-6)
 
 
@@ -121,15 +128,23 @@ def test_on_a_tilted_plane_the_speed_at_the_path_end_is_the_closed_form(tmp_path
 
 
 @pytest.mark.parametrize("cell", [10.0, 5.0])
-def test_a_curved_surface_is_sampled_within_the_bilinear_bound(rasters, cell):
-    error = np.max(np.abs(sampled_error(dem_case(rasters["bowl", cell]))))
-    bound = cell * cell / 8.0 * BOWL_CURVATURE
-    assert 0.8 * bound < error <= bound
+def test_a_quadratic_surface_is_sampled_exactly(rasters, cell):
+    """Cubic convolution (Keys, a = −½) reproduces quadratics: the bowl, curved both ways, is exact."""
+    assert np.max(np.abs(sampled_error(dem_case(rasters["bowl", cell])))) < 1e-8
 
 
-def test_a_curved_surface_is_sampled_to_second_order_in_the_cell_size(rasters):
-    rms = [np.sqrt(np.mean(sampled_error(dem_case(rasters["bowl", cell])) ** 2)) for cell in (10.0, 5.0)]
-    assert 3.7 < rms[0] / rms[1] < 4.3
+def test_a_wavy_surface_is_sampled_to_third_order_in_the_cell_size(tmp_path):
+    def wavy(easting, northing):
+        e, n = easting - START[0], northing - START[1]
+        return bowl(easting, northing) + 3.0 * np.sin(e / 37.0) * np.cos(n / 53.0)
+
+    errors = []
+    for cell in (10.0, 5.0):
+        raster = write_raster(tmp_path / f"wavy-{cell:g}.tif", wavy, cell)
+        ground = dem_case(raster, smoothing=0).problem.track.ground
+        exact = wavy(*path_point(ground.x - RELEASE))
+        errors.append(np.max(np.abs(ground.z - exact)))
+    assert 6.0 < errors[0] / errors[1] < 10.0  # 2³
 
 
 @pytest.mark.parametrize("cell", [10.0, 5.0])
@@ -277,7 +292,7 @@ def _bad_inputs(folder: Path) -> dict:
     leaving = [ENDS[0], list(map(float, path_point(900.0)))]
     return {
         "leaves": ({"raster": "dem.tif", "points": leaving}, "dem.tif", "the path leaves the raster at 820 m along"),
-        "nodata": ({"raster": "nodata.tif", "points": ENDS}, "nodata.tif", "no data at 320 m along the path"),
+        "nodata": ({"raster": "nodata.tif", "points": ENDS}, "nodata.tif", "no data at 300 m along the path"),
         "no-crs": ({"raster": "no-crs.tif", "points": ENDS}, "no-crs.tif", "has no coordinate reference system"),
         "degrees": ({"raster": "degrees.tif", "points": ENDS}, "degrees.tif", "is geographic, in degrees"),
         "unreadable": ({"raster": "text.tif", "points": ENDS}, "text.tif", "cannot read the raster"),

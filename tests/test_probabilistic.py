@@ -313,13 +313,16 @@ def test_command_json_is_the_contract(uncertain_plane):
     (record,) = json.loads(result.stdout)
     assert {"name", "samples", "seed", "released_fraction", "stats", "beyond"} <= set(record)
     assert (record["name"], record["samples"], record["seed"], record["released_fraction"]) == ("plane", 200, 4, 1.0)
-    assert list(record["stats"]) == ["L", "past_foot", "stop_x", "v_foot", "H_over_L", "v_max"]
+    assert list(record["stats"]) == ["L", "past_foot", "stop_x", "v_foot", "H_over_L", "v_max", "reach_x"]
     for stats_of in record["stats"].values():
         assert list(stats_of) == ["mean", "sd", "p05", "p10", "p50", "p90", "p95", "count"]
     assert [item["x"] for item in record["beyond"]] == [0.0, 100.0]
     assert record["beyond"][0]["probability"] == 1.0  # every block runs onto the flat
     low, high = record["beyond"][1]["ci95"]
     assert low <= record["beyond"][1]["probability"] <= high
+    assert record["beyond"][1]["reach_probability"] == record["beyond"][1]["probability"]  # on a plane: no way back
+    assert record["beyond"][1]["reach_ci95"] == record["beyond"][1]["ci95"]
+    assert record["stats"]["reach_x"] == record["stats"]["stop_x"]
     assert_allclose(record["stats"]["H_over_L"]["p50"], 0.4, atol=0.05)  # Heim: H/L = µ on a plane
 
 

@@ -18,13 +18,14 @@ from scipy.integrate import quad, solve_ivp
 import runout
 from runout.cli import main
 from runout.physics.friction import Coulomb
-from runout.physics.profile import ProfileGround, noise_level
+from runout.physics.profile import SplineGround
 from runout.physics.profile_motion import ProfileTrack
 from runout.physics.runout import Problem, simulate_curvature
+from runout.physics.survey import noise_level
 
 
 def profile_problem(x, z, mu, release_x=None, v0=0.0, smoothing=0.0, foot=None):
-    ground = ProfileGround(np.asarray(x, float), np.asarray(z, float), smoothing)
+    ground = SplineGround(np.asarray(x, float), np.asarray(z, float), smoothing)
     release = float(ground.arc_length_at_x(x[0] if release_x is None else release_x))
     foot = ground.first_level_point(release) if foot is None else foot
     return Problem(ProfileTrack(ground, release, foot), Coulomb(mu), G, v0)
@@ -41,12 +42,12 @@ def parabola(a=0.0008, top=600.0, span=1200.0, spacing=10.0):
 
 def test_fitted_parabola_has_the_analytic_slope_curvature_and_length():
     x, z = parabola()
-    ground = ProfileGround(x, z, 0.0)
+    ground = SplineGround(x, z, 0.0)
     s = np.linspace(0.0, ground.length, 37)
     px, pz = ground.position(s)
     zp = 0.0016 * (px - 600.0)
     assert_allclose(pz, 0.0008 * (px - 600.0) ** 2, atol=1e-9)
-    assert_allclose(ground.slope(s), np.arctan(-zp), atol=1e-12)
+    assert_allclose(ground.slope(s, np.where(s < ground.length, 1.0, -1.0)), np.arctan(-zp), atol=1e-12)
     assert_allclose(ground.curvature(s), 0.0016 / (1 + zp**2) ** 1.5, rtol=1e-9)
 
     def arc(u):  # ∫ √(1 + (2 a u)²) du
@@ -62,12 +63,17 @@ def test_noise_level_finds_the_survey_noise():
     noisy = z + rng.normal(0.0, 0.4, x.size)
     assert noise_level(x, z) < 0.01
     assert_allclose(noise_level(x, noisy), 0.4, rtol=0.15)  # 400 samples: the MAD's scatter is ~6 %
-    ground = ProfileGround(x, noisy)  # the default smoothing is the noise level
-    assert_allclose(ground.smoothing_rms, noise_level(x, noisy), rtol=0.02)
+    case = runout.case_from_dict(
+        {"track": {"profile": {"points": np.column_stack((x, noisy)).tolist()}}, "friction": {"mu": 0.3}}
+    )
+    ground = case.problem.track.ground  # dense and noisy: smooth by default, at the noise level rounded up
+    assert ground.reading == "smooth"
+    assert noise_level(x, noisy) <= ground.smoothing <= 1.1 * noise_level(x, noisy)
+    assert_allclose(ground.smoothing_rms, ground.smoothing, rtol=0.02)
 
 
 @pytest.mark.parametrize(("points", "message"), [
-    ([[0, 10], [1, 9], [2, 8]], "at least 4 points"),
+    ([[0, 10]], "at least 2 points"),
     ([[0, 10], [1, 9], [1, 8], [3, 7]], "point 3: x must increase strictly"),
     ([[0, 10], [1, 9], [2, 8], [2.001, 0]], "point 4: the ground between points 3 and 4 is 89.9"),
     ([[0, 10], [1, ".nan"], [2, 8], [3, 7]], "point 2: x and z must be finite numbers"),
@@ -225,13 +231,11 @@ def test_flight_lands_where_the_parabola_meets_the_ground_and_keeps_the_tangenti
 
 def test_flight_over_a_crest_finds_the_first_crossing():
     """A flight that passes a metre over a crest lands beyond it, not on the far side of the valley."""
-    from runout.physics.profile_motion import landing_time
-
     x = np.linspace(0.0, 1000.0, 201)
     z = np.where(x < 500.0, 100.0 - 0.2 * x, 0.0) + 30.0 * np.exp(-(((x - 300.0) / 15.0) ** 2))
-    ground = ProfileGround(x, z, 0.0)
+    ground = SplineGround(x, z, 0.0)
     # from (250, 71.0), horizontally, to clear the crest (x = 300, top about 70) by a little
-    t = landing_time(ground, 250.0, 71.0, 20.0, 0.0, G)
+    t = ground.landing_time(250.0, 71.0, 20.0, 0.0, G)
     gap = 71.0 - 0.5 * G * t * t - float(ground.height(250.0 + 20.0 * t))
     assert abs(gap) < 1e-9
     assert 250.0 + 20.0 * t < 330.0
@@ -257,7 +261,7 @@ def test_log_spiral_sampled_as_a_profile_reproduces_the_spiral(spacing):
     x, z = track.position(s)
     flat = x[-1] + np.arange(spacing, 400.0, spacing)
     x, z = np.concatenate((x, flat)), np.concatenate((z, np.full(flat.size, z[-1])))
-    ground = ProfileGround(x, z, 0.0)
+    ground = SplineGround(x, z, 0.0)
     problem = profile_problem(x, z, 0.3, foot=float(ground.arc_length_at_x(exact.foot[0])))
     result, _ = simulate_curvature(problem)
     for name in ("L", "H", "v_max", "peak_N_over_W"):
@@ -371,29 +375,18 @@ def test_noise_free_points_are_fitted_without_a_warning():
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        ground = ProfileGround(np.array([0.0, 50.0, 100.0, 150.0, 200.0, 250.0]), np.array([100, 70, 40, 10, 0, 0.0]))
+        ground = SplineGround(np.array([0.0, 50.0, 100.0, 150.0, 200.0, 250.0]), np.array([100, 70, 40, 10, 0, 0.0]))
         assert ground.smoothing_rms < 1e-9
 
 
-def test_a_fit_that_overshoots_the_survey_is_warned_about():
-    """The crest case's interpolating quintic overshoots at the wall's foot: a warning, and the run goes on."""
-    result = CliRunner().invoke(
-        main, ["simulate", "cases/profile-crest-launch.yaml", "cases/profile-counter-slope.yaml", "--format", "jsonl"]
-    )
-    assert result.exit_code == 0
-    assert len(result.stdout.splitlines()) == 2
-    assert result.stderr.startswith("warning: cases/profile-crest-launch.yaml: document 1: track.profile: the fitted")
-    assert "counter-slope" not in result.stderr  # its 0.69 m of excursion is within 3 × its 0.3 m noise
-
-
 def test_a_csv_with_a_header_takes_the_columns_named_x_and_z(tmp_path):
-    """A GIS export's x, y, z: z is the third column, not the second."""
-    (tmp_path / "ground.csv").write_text("x,y,z\n0,5,300\n100,5,230\n200,5,160\n300,5,100\n400,5,60\n")
+    """A header names the columns: x and z (or elevation, height); otherwise the first two are x and z."""
+    (tmp_path / "ground.csv").write_text("x,elevation\n0,300\n100,230\n200,160\n300,100\n400,60\n")
     (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
     case = runout.read_cases(str(tmp_path / "case.yaml"))[0]
     assert_allclose(case.problem.track.ground.z, [300, 230, 160, 100, 60])
     (tmp_path / "ground.csv").write_text("east,north,height\n0,5,300\n100,5,230\n200,5,160\n300,5,100\n")
-    with pytest.raises(runout.CaseError, match="has no columns named x and z"):
+    with pytest.raises(runout.CaseError, match="names no distance and height columns: name the horizontal distance"):
         runout.read_cases(str(tmp_path / "case.yaml"))
     (tmp_path / "ground.csv").write_text("x,z\n0,300\n100,230\nabc,1\n300,100\n")
     with pytest.raises(runout.CaseError, match="line 4: expected numbers x, z, got 'abc,1'"):

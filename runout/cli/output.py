@@ -45,6 +45,10 @@ def resolve_format(output_format: str | None) -> str:
 MAP_KEYS = ("easting", "northing")
 
 
+#: Points of a record and their coordinates: columns of every CSV file, also where a point does not exist.
+POINT_KEYS = {"transition": ("x", "z"), "release": ("x", "z"), "foot": ("x", "z"), "reach": ("x", "z", "t")}
+
+
 def flatten(record: dict) -> dict:
     """Nested points become ``key_x``, ``key_z`` columns for CSV (the stop also ``stop_easting``, ``stop_northing``)."""
     flat = {}
@@ -57,8 +61,9 @@ def flatten(record: dict) -> dict:
         elif isinstance(value, dict):
             for sub, inner in value.items():
                 flat[f"{key}_{sub}"] = inner
-        elif key in ("transition", "release", "foot") and value is None:
-            flat[f"{key}_x"] = flat[f"{key}_z"] = None
+        elif key in POINT_KEYS and value is None:
+            for sub in POINT_KEYS[key]:
+                flat[f"{key}_{sub}"] = None
         else:
             flat[key] = value
     return flat

@@ -15,7 +15,7 @@ from .output import Writer, output_options, print_table, progress, resolve_forma
 from .output import _csv_cell as csv_cell
 from .simulate import method_options
 
-UNITS = {"L": "m", "past_foot": "m", "stop_x": "m", "v_foot": "m/s", "H_over_L": "-", "v_max": "m/s"}
+UNITS = {"L": "m", "past_foot": "m", "stop_x": "m", "v_foot": "m/s", "H_over_L": "-", "v_max": "m/s", "reach_x": "m"}
 STAT_COLUMNS = [("quantity", "quantity", None), ("unit", "unit", None)]
 STAT_COLUMNS += [(name, name, 6) for name in ("mean", "sd", *QUANTILES)] + [("samples", "count", None)]
 BEYOND_COLUMNS = [
@@ -23,6 +23,9 @@ BEYOND_COLUMNS = [
     ("P(stop beyond x)", "probability", 4),
     ("95% low", "low", 4),
     ("95% high", "high", 4),
+    ("P(reach beyond x)", "reach_probability", 4),
+    ("95% low ", "reach_low", 4),
+    ("95% high ", "reach_high", 4),
 ]
 
 
@@ -37,8 +40,12 @@ def print_study(records) -> None:
         rows = [{"quantity": name, "unit": UNITS[name], **record["stats"][name]} for name in QUANTITIES]
         print_table(title, STAT_COLUMNS, rows)
         if record["beyond"]:
-            rows = [{**item, "low": item["ci95"][0], "high": item["ci95"][1]} for item in record["beyond"]]
-            print_table("P(stop beyond x), Wilson 95% interval", BEYOND_COLUMNS, rows)
+            rows = [
+                {**item, "low": item["ci95"][0], "high": item["ci95"][1], "reach_low": item["reach_ci95"][0],
+                 "reach_high": item["reach_ci95"][1]}
+                for item in record["beyond"]
+            ]  # fmt: skip
+            print_table("P(stop beyond x) and P(reach beyond x), Wilson 95% intervals", BEYOND_COLUMNS, rows)
 
 
 def flat_record(record: dict) -> dict:
@@ -49,6 +56,13 @@ def flat_record(record: dict) -> dict:
     for number, item in enumerate(record["beyond"], start=1):
         flat.update({f"beyond_{number}_x": item["x"], f"beyond_{number}_probability": item["probability"]})
         flat.update({f"beyond_{number}_ci95_low": item["ci95"][0], f"beyond_{number}_ci95_high": item["ci95"][1]})
+        flat[f"beyond_{number}_reach_probability"] = item["reach_probability"]
+        flat.update(
+            {
+                f"beyond_{number}_reach_ci95_low": item["reach_ci95"][0],
+                f"beyond_{number}_reach_ci95_high": item["reach_ci95"][1],
+            }
+        )
     return flat
 
 

@@ -19,6 +19,7 @@ COLUMNS = [
     Column("motion", "motion"),
     Column("v_foot\nm/s", "v_foot", 4),
     Column("s_flat\nm", "s_flat", 4),
+    Column("reach\nx m", "reach_x", 5),
     Column("N/(W cosβ)\nmax", "peak_amplification", 4),
     Column("H/L", "H_over_L", 4),
     Column("µ", "mu", 3, optional=True),
@@ -30,6 +31,28 @@ COLUMNS = [
     Column("law", "law", optional=True),
     Column("sphere regime", "regime_path", optional=True),
 ]
+
+
+def table_columns(records) -> list:
+    """The columns for these records. On profiles the reach (the furthest point downhill, SPEC §3.4)
+    takes the place of the flat run-out, which does not exist there (the ground itself goes on
+    beyond the foot); on analytic tracks the flat run-out stays. A table of both shows the reach
+    as an optional column, after the first 80 columns' worth."""
+    profiles = {record["track"] in ("profile", "dem") for record in records}
+    if profiles == {True}:
+        return [column for column in COLUMNS if column.key != "s_flat"]
+    shown = [column for column in COLUMNS if column.key != "reach_x"]
+    if profiles == {True, False}:
+        reach = next(column for column in COLUMNS if column.key == "reach_x")
+        shown.insert(
+            shown.index(next(column for column in shown if column.key == "H_over_L")) + 1, reach._replace(optional=True)
+        )
+    return shown
+
+
+def print_results(records, wide: bool) -> None:
+    """The table of simulated cases."""
+    print_table("runout: sliding block (Vardoulakis 2008)", table_columns(records), records, wide=wide)
 
 
 def method_options(command):
@@ -100,7 +123,7 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
     if dt is not None and not (plot_path or series_path or geojson_path):
         click.echo("warning: --dt does nothing without --series, --plot or --geojson", err=True)
     output_format = resolve_format(output_format)
-    table = functools.partial(print_table, "runout: sliding block (Vardoulakis 2008)", COLUMNS, wide=wide)
+    table = functools.partial(print_results, wide=wide)
     writer = Writer(output_format, table, lambda: template().values())
     errors = Errors(options["debug"])
     numbered, count = numbered_cases(cases, errors.report)
@@ -116,6 +139,7 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
             record = item.values()
             if output_format == "table":
                 record["regime_path"] = regime_path(record)
+                record["reach_x"] = None if record["reach"] is None else record["reach"]["x"]
             writer.write(record)
             if plot_path or series_path or geojson_path:
                 drawn.append((number, item))

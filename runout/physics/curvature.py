@@ -77,7 +77,16 @@ class Event(Protocol):
     """A terminal event: ``value`` is negative before it and crosses to ``>= 0`` at it.
 
     ``value(lanes, y, yp, ypp)`` returns the event function and its rate ``d/dτ``;
-    ``settle(lanes, y, yp)`` puts a located state exactly on the event's surface.
+    ``settle(lanes, y, yp)`` puts a located state exactly on the event's surface. An event
+    with ``inside = True`` is also looked for inside a step whose ends are both before it:
+    where the cubic through the function's ends and rates peaks above 0 (a dip of N/W
+    below 0 within one step).
+
+    An event with a method ``apply(lanes, y, yp) -> (y, yp, ended)`` changes the state of
+    the lanes that reach it and lets them go on (a corner of the ground takes speed; the
+    event moves its surface on, to the next corner), except the lanes ``ended`` marks, which
+    end there as at a terminal event, with the state they reached it with. Such an event is
+    located in the step that crosses it, the others after the loop.
     """
 
     name: str
@@ -519,12 +528,24 @@ def _advance(system, events, state: LaneState, settings, run: _Run) -> LaneState
     factor = np.clip(0.9 * np.maximum(ratio, 1e-12) ** (-1.0 / ORDER), 0.2, 4.0)
     next_step = np.where(ok, state.step * factor, 0.25 * state.step)
     ypp_new, d_new = rhs(best[0], best[1])
-    crossed = np.array([event.value(state.lanes, best[0], best[1], ypp_new)[0] >= 0.0 for event in events])
-    crossed = crossed.reshape(len(events), -1) & accept
+    values = [event.value(state.lanes, best[0], best[1], ypp_new) for event in events]
+    crossed = np.array([value >= 0.0 for value, _ in values]).reshape(len(events), -1) & accept
+    span, end = state.step, best
+    for code, event in enumerate(events):
+        if getattr(event, "inside", False):
+            span, end = _inside(system, event, state, values[code], accept & ~crossed.any(axis=0), span, end)
+            crossed[code] |= span < state.step
     ends = crossed.any(axis=0)
-    if ends.any():
-        run.crossings.append(Segment(state.take(ends), state.step[ends], best[:, ends]))
-        run.crossed.append(crossed[:, ends])
+    applying = np.array([hasattr(event, "apply") for event in events], dtype=bool)
+    now = ends & crossed[applying].any(axis=0)  # located in this step: they may go on
+    resumed = None
+    if now.any():
+        crossing = Segment(state.take(now), span[now], end[:, now])
+        resumed = _apply_events(system, events, crossing, crossed[:, now], state.step[now], run)
+    later = ends & ~now
+    if later.any():
+        run.crossings.append(Segment(state.take(later), span[later], end[:, later]))
+        run.crossed.append(crossed[:, later])
     failed = ~accept & ((next_step < 1e-14) | (run.steps[state.lanes] >= settings.max_steps))
     run.final[:, state.lanes[failed]] = [
         np.full(np.count_nonzero(failed), FAILED),
@@ -552,7 +573,87 @@ def _advance(system, events, state: LaneState, settings, run: _Run) -> LaneState
             np.where(moving, end_rates, state.rates),
         )
     state.step = next_step
-    return state.take(~ends & ~failed)
+    going = state.take(~ends & ~failed)
+    return going if resumed is None else LaneState.join([going, resumed])
+
+
+def _apply_events(system, events, crossing: Segment, crossed: np.ndarray, step, run: _Run) -> LaneState | None:
+    """The lanes of ``crossing`` at their earliest event, located now: a terminal one ends them; an
+    applying one changes their state and they go on (returned, with the macro step ``step``),
+    unless it ends them."""
+    first, root, at_event = _earliest(system, events, crossing, crossed)
+    start, lanes = crossing.start, crossing.start.lanes
+    for code, event in enumerate(events):
+        mine = first == code
+        at_event[0, mine], at_event[1, mine] = event.settle(lanes[mine], at_event[0, mine], at_event[1, mine])
+    going = np.zeros(lanes.size, dtype=bool)
+    after = at_event.copy()
+    for code, event in enumerate(events):
+        mine = np.flatnonzero(first == code)
+        if mine.size and hasattr(event, "apply"):
+            y, yp, ended = event.apply(lanes[mine], at_event[0, mine], at_event[1, mine])
+            after[0, mine], after[1, mine] = y, yp
+            going[mine] = ~np.asarray(ended, dtype=bool)
+    stopping = ~going
+    if stopping.any():
+        _conclude(system, start.take(stopping), first[stopping], root[stopping], at_event[:, stopping], run)
+    if not going.any():
+        return None
+    start, root, before, after = start.take(going), root[going], at_event[:, going], after[:, going]
+    rhs, observe = system.bind(start.lanes)
+    tau = start.tau + root
+    ypp, _ = rhs(before[0], before[1])
+    values, rates = _monitor_values_and_rates(observe, before[0], before[1], ypp)
+    run.peaks.offer(start.lanes, values, tau)
+    turned = _turning(start.rates, rates) & (root > 0.0)
+    if turned.any():
+        run.turns.append(Segment(start.take(turned), root[turned], before[:, turned]))
+    ypp, d = rhs(after[0], after[1])
+    values, rates = _monitor_values_and_rates(observe, after[0], after[1], ypp)
+    run.peaks.offer(start.lanes, values, tau)
+    if run.trajectories is not None:
+        for lane, time, y, yp_before, yp_after, q in zip(start.lanes, tau, before[0], before[1], after[1], before[2]):
+            run.trajectories[lane].append(time, y, yp_before, q)
+            run.trajectories[lane].append(time, y, yp_after, q)
+    return LaneState(start.lanes, tau, after[0], after[1], ypp, after[2], d, step[going], rates)
+
+
+def _inside(system, event, state: LaneState, at_end, candidates, span, end):
+    """Steps of the lanes ``candidates`` in which ``event``'s function, negative at both ends, peaks
+    above 0 inside: the step shortened to the peak (``span``) and the extrapolated state there (``end``).
+
+    The peak is that of the cubic Hermite through the function's values and rates at the ends;
+    a step is shortened only where the state extrapolated to it confirms the crossing.
+    """
+    g_end, rate_end = at_end
+    g_start, rate_start = event.value(state.lanes, state.y, state.yp, state.ypp)
+    candidates = candidates & (g_start < 0.0) & (g_end < 0.0) & (rate_start > 0.0) & (rate_end < 0.0)
+    if not candidates.any():
+        return span, end
+    which = np.flatnonzero(candidates)
+    h = state.step[which]
+    g0, g1, d0, d1 = g_start[which], g_end[which], rate_start[which] * h, rate_end[which] * h
+    # the cubic c(t) = g0 + d0 t + a t² + b t³ on [0, 1] with c(1) = g1, c'(1) = d1, and the roots of
+    # c'(t) = d0 + 2a t + 3b t², in the form that keeps its digits when b is 0 (a parabola)
+    a, b = 3.0 * (g1 - g0) - 2.0 * d0 - d1, 2.0 * (g0 - g1) + d0 + d1
+    q = -(a + np.copysign(np.sqrt(np.maximum(a * a - 3.0 * b * d0, 0.0)), a))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        roots = np.clip(np.nan_to_num(np.array([q / (3.0 * b), d0 / q]), nan=0.0, posinf=0.0, neginf=0.0), 0.0, 1.0)
+    cubic = g0 + roots * (d0 + roots * (a + roots * b))
+    best = np.argmax(cubic, axis=0)
+    t, peak = roots[best, np.arange(best.size)], np.max(cubic, axis=0)
+    which, t = which[peak > 0.0], t[peak > 0.0]
+    if which.size == 0:
+        return span, end
+    rhs, _ = system.bind(state.lanes[which])
+    shorter = t * state.step[which]
+    at_peak, _, _ = extrapolated_step(rhs, *(part[which] for part in state.start), shorter)
+    value, _ = event.value(state.lanes[which], at_peak[0], at_peak[1], rhs(at_peak[0], at_peak[1])[0])
+    confirmed = value >= 0.0
+    span, end = span.copy(), end.copy()
+    span[which[confirmed]] = shorter[confirmed]
+    end[:, which[confirmed]] = at_peak[:, confirmed]
+    return span, end
 
 
 def _earliest(system, events, crossings: Segment, crossed: np.ndarray):
@@ -595,17 +696,23 @@ def _finish_events(system, events, run: _Run) -> None:
     for code, event in enumerate(events):
         mine = first == code
         at_event[0, mine], at_event[1, mine] = event.settle(lanes[mine], at_event[0, mine], at_event[1, mine])
+    _conclude(system, crossings.start, first, root, at_event, run)
+
+
+def _conclude(system, start: LaneState, first, root, at_event, run: _Run) -> None:
+    """Lanes end at their located events ``first``, a step ``root`` after ``start``, in the states ``at_event``."""
+    lanes = start.lanes
     rhs, observe = system.bind(lanes)
-    tau = crossings.start.tau + root
+    tau = start.tau + root
     values, end_rates = _monitor_values_and_rates(observe, at_event[0], at_event[1], rhs(*at_event[:2])[0], True)
     run.peaks.offer(lanes, values, tau)
     run.final[:, lanes] = np.vstack((first, tau, at_event))
     if run.trajectories is not None:
         for lane, *node in zip(lanes, tau, *at_event):
             run.trajectories[lane].append(*node)
-    turned = _turning(crossings.start.rates, end_rates) & (root > 0.0)  # an event at the step's start has no inside
+    turned = _turning(start.rates, end_rates) & (root > 0.0)  # an event at the step's start has no inside
     if turned.any():
-        run.turns.append(Segment(crossings.start.take(turned), root[turned], at_event[:, turned]))
+        run.turns.append(Segment(start.take(turned), root[turned], at_event[:, turned]))
 
 
 def _integrate(system, events, y0, yp0, settings, record) -> Outcome:

@@ -1,19 +1,22 @@
-"""A surveyed ground line: a smoothing spline through the points, in arc length (SPEC §3.1).
+"""A surveyed ground line read as a smoothing spline through the points, in arc length (SPEC §3.1).
 
-The survey ``(x_i, z_i)`` (x horizontal, strictly increasing; z up) is fitted by a quintic
-smoothing spline ``z(x)`` (scipy's FITPACK): its slope and curvature are continuous and
-smooth, which the extrapolated integrator needs (a cubic's curvature has kinks at every
-knot, each of which would cost the extrapolation its order). The RMS vertical misfit
-allowed is ``smoothing`` [m]; 0 interpolates; by default it is the noise level the data
-themselves show (:func:`noise_level`, from their third differences): a survey's noise,
-left in, would be curvature, and curvature launches a fast block.
+This is the reading of dense noisy data (``reading: smooth``; a sparse survey is read as
+planes, :mod:`.polyline`). The survey ``(x_i, z_i)`` (x horizontal, strictly increasing;
+z up) is fitted by a quintic smoothing spline ``z(x)`` (scipy's FITPACK): its slope and
+curvature are continuous and smooth, which the extrapolated integrator needs (a cubic's
+curvature has kinks at every knot, each of which would cost the extrapolation its order).
+The RMS vertical misfit allowed is ``smoothing`` [m], at or above the noise the data show
+(:func:`.survey.default_reading`): noise left in would be curvature, and curvature
+launches a fast block. :meth:`SplineGround.band_excursion` measures how far the line
+leaves the ground it reads (the planes between the survey points; a DEM's surface): a
+reading that leaves it is refused.
 
 For the integrator the line is re-expressed in arc length ``s`` from the first point on a
 uniform grid: slope ``β(s) = atan(−z′)`` and the position ``(x, z)(s)`` as quintic Hermite
 pieces from their values and first two derivatives at the nodes, so that ``κ = −dβ/ds``
 and ``d(x, z)/ds = (cos β, −sin β)`` hold by construction. Beyond the last point the
 ground goes on horizontally at the fitted line's height there, and before the first point
-likewise.
+likewise: the ends are corners where the slope jumps to 0.
 """
 
 from __future__ import annotations
@@ -24,8 +27,8 @@ from functools import cache, cached_property
 
 import numpy as np
 
-#: Steepest slope a profile may have [°]: a vertical step is no ground line z(x).
-STEEPEST_DEG = 89.0
+from .survey import check_points, level_point, next_corner
+
 #: Nodes of the arc-length representation: at least this many over the profile ...
 NODES = 4000
 #: ... and at least this many per interval between survey points.
@@ -80,35 +83,11 @@ def _legendre_8():
     return np.polynomial.legendre.leggauss(8)
 
 
-def noise_level(x, z) -> float:
-    """Robust estimate of the survey's vertical noise [m] from its third divided differences.
-
-    Each window of four consecutive points gives ``e = Σ w_j z_j / √(Σ w_j²)`` with the
-    weights ``w_j = 1 / Π_{k≠j} (x_j − x_k)`` of the third divided difference: for
-    independent noise of deviation σ, ``e`` has deviation σ, while a smooth ground adds
-    only ``z‴/6`` times a small factor. σ ≈ 1.4826 × the median absolute deviation of ``e``
-    (``(−1, 3, −3, 1) / √20`` on an even spacing).
-    """
-    if x.size < 4:
-        return 0.0
-    windows = np.lib.stride_tricks.sliding_window_view(np.arange(x.size), 4)
-    xs, zs = x[windows], z[windows]
-    weights = np.ones_like(xs)
-    for j in range(4):
-        for k in range(4):
-            if k != j:
-                weights[:, j] /= xs[:, j] - xs[:, k]
-    e = np.sum(weights * zs, axis=1) / np.sqrt(np.sum(weights * weights, axis=1))
-    return float(1.4826 * np.median(np.abs(e - np.median(e))))
-
-
 def _fit(x, z, smoothing):
     """Quintic (or, with fewer than 6 points, lower-degree) smoothing spline z(x), FITPACK's."""
     from scipy.interpolate import UnivariateSpline
 
     degree = min(5, x.size - 1)
-    if smoothing is None:
-        smoothing = noise_level(x, z)
     if smoothing <= 1e-9 * max(float(np.ptp(z)), 1.0):  # noise-free points: FITPACK cannot do better than interpolate
         smoothing = 0.0
     with warnings.catch_warnings():  # "s too small": the fit interpolates, which is what was asked
@@ -117,33 +96,20 @@ def _fit(x, z, smoothing):
 
 
 @dataclass(frozen=True, eq=False)
-class ProfileGround:
-    """A ground line fitted to surveyed points; ``s`` is the arc length from the first point [m]."""
+class SplineGround:
+    """A smoothing spline fitted to surveyed points; ``s`` is the arc length from the first point [m]."""
 
     x: np.ndarray  #: surveyed horizontal positions [m], strictly increasing
     z: np.ndarray  #: surveyed heights [m]
-    smoothing: float | None = None  #: RMS vertical misfit allowed [m]; None: from the data
+    smoothing: float = 0.0  #: RMS vertical misfit allowed [m]
+
+    reading = "smooth"
+    curved = True  #: curvature everywhere: the block may leave the ground on a crest
 
     def __post_init__(self):
-        x, z = np.asarray(self.x, dtype=float), np.asarray(self.z, dtype=float)
-        if x.ndim != 1 or x.size != z.size or x.size < 4:
-            raise ValueError(f"a profile needs at least 4 points (x, z), got {x.size}")
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
-            row = int(np.flatnonzero(~(np.isfinite(x) & np.isfinite(z)))[0]) + 1
-            raise ValueError(f"point {row}: x and z must be finite numbers")
-        steps = np.diff(x)
-        if np.any(steps <= 0.0):
-            row = int(np.flatnonzero(steps <= 0.0)[0]) + 2
-            raise ValueError(
-                f"point {row}: x must increase strictly along the profile (x = {x[row - 1]:g} m after {x[row - 2]:g} m)"
-            )
-        steepest = np.degrees(np.arctan(np.abs(np.diff(z)) / steps))
-        if np.any(steepest > STEEPEST_DEG):
-            row = int(np.argmax(steepest > STEEPEST_DEG)) + 2
-            raise ValueError(
-                f"point {row}: the ground between points {row - 1} and {row} is {steepest[row - 2]:.4g}° steep;"
-                f" at most {STEEPEST_DEG:g}° (a vertical step is no ground line z(x))"
-            )
+        x, z = check_points(self.x, self.z)
+        if x.size < 4:
+            raise ValueError(f"a smooth reading needs at least 4 points (x, z), got {x.size}: read them as planes")
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "z", z)
 
@@ -223,21 +189,29 @@ class ProfileGround:
             UniformQuintic.hermite(0.0, step, self.spline(x), -sin, cos * curvature),
         )
 
-    def slope(self, s):
-        """Slope [rad] at arc length ``s``: positive downhill in +x; 0 on the extensions beyond the ends."""
+    def _outside(self, s, direction):
+        """Where ``s`` is on the horizontal extensions: beyond the ends, or at an end moving away from the survey."""
+        direction = np.asarray(direction)
+        return (
+            (s < 0.0) | (s > self.length) | ((s == self.length) & (direction > 0.0)) | ((s == 0.0) & (direction < 0.0))
+        )
+
+    def slope(self, s, direction=1.0):
+        """Slope [rad] at arc length ``s``: positive downhill in +x; 0 on the extensions beyond the ends
+        (at an end, that of the side ahead in ``direction``)."""
         s = np.asarray(s, dtype=float)
-        return np.where((s < 0.0) | (s > self.length), 0.0, self._uniform[0](s))
+        return np.where(self._outside(s, direction), 0.0, self._uniform[0](s))
 
     def curvature(self, s):
         """Signed curvature [1/m], positive where the ground is concave."""
         s = np.asarray(s, dtype=float)
         return np.where((s < 0.0) | (s > self.length), 0.0, -self._uniform[0](s, derivative=1))
 
-    def geometry(self, s):
+    def geometry(self, s, direction=1.0):
         """Slope [rad] and curvature [1/m] at arc length ``s`` at once (0 and 0 beyond the ends)."""
         s = np.asarray(s, dtype=float)
         slope, rate = self._uniform[0].with_derivative(s)
-        outside = (s < 0.0) | (s > self.length)
+        outside = self._outside(s, direction)
         return np.where(outside, 0.0, slope), np.where(outside, 0.0, -rate)
 
     def position(self, s):
@@ -252,25 +226,61 @@ class ProfileGround:
         """Ground height [m] at horizontal positions ``x``, horizontal beyond the ends."""
         return self.spline(np.clip(np.asarray(x, dtype=float), self.x[0], self.x[-1]))
 
-    def largest_excursion(self) -> tuple[float, int]:
-        """How far [m] the fitted line leaves the heights of the survey points around it, at most,
-        and the (1-based) point after which it does: the overshoot of a quintic at a sharp
-        break of slope, which a fast block takes for a crest."""
-        t = np.linspace(0.0, 1.0, 41)[1:-1]
-        x = self.x[:-1, None] + np.diff(self.x)[:, None] * t
-        fitted = self.spline(x.ravel()).reshape(x.shape)
-        low, high = np.minimum(self.z[:-1], self.z[1:])[:, None], np.maximum(self.z[:-1], self.z[1:])[:, None]
-        excursion = np.max(np.maximum(fitted - high, low - fitted), axis=1)
-        worst = int(np.argmax(excursion))
-        return max(float(excursion[worst]), 0.0), worst + 1
+    def band_excursion(self, x=None, z=None) -> tuple[float, float]:
+        """How far [m] the fitted line leaves the ground it reads at most, and where (x [m]).
+
+        The ground is the line through the points ``(x, z)`` (the raster sampled finely, for a
+        DEM path), by default the planes between the survey points, sampled 40 times between
+        each two: a sparse survey's quintic invents bumps and dips there.
+        """
+        x = self.x if x is None else np.asarray(x, dtype=float)
+        z = self.z if z is None else np.asarray(z, dtype=float)
+        t = np.linspace(0.0, 1.0, 41)[:-1]
+        at = np.append((x[:-1, None] + np.diff(x)[:, None] * t).ravel(), x[-1])
+        distance = np.abs(self.height(at) - np.interp(at, x, z))
+        worst = int(np.argmax(distance))
+        return float(distance[worst]), float(at[worst])
+
+    def gradient(self, x):
+        """``dz/dx`` of the fitted line at horizontal positions ``x`` within the survey."""
+        return self.spline(np.clip(np.asarray(x, dtype=float), self.x[0], self.x[-1]), 1)
+
+    def curvature_at_x(self, x):
+        """Signed curvature [1/m] of the fitted line at horizontal positions ``x``, positive where concave."""
+        x = np.clip(np.asarray(x, dtype=float), self.x[0], self.x[-1])
+        z1, z2 = self.spline(x, 1), self.spline(x, 2)
+        return z2 / (1.0 + z1 * z1) ** 1.5
+
+    #: The fitted line has no breaks of slope inside the survey (positions, and whether convex).
+    breaks = (np.empty(0), np.empty(0, dtype=bool))
+
+    @cached_property
+    def corners(self) -> np.ndarray:
+        """Arc lengths [m] of the fitted line's corners: its ends, where the horizontal extensions begin."""
+        return np.array([0.0, self.length])
+
+    @cached_property
+    def corner_slopes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Slopes [rad] on the −x and the +x side of each corner."""
+        return self.slope(self.corners, -1.0), self.slope(self.corners, 1.0)
+
+    def next_corner(self, s: float, direction: float) -> float:
+        """Arc length of the next corner ahead in ``direction``: the end of the survey; ±inf beyond it."""
+        return next_corner(self.corners, s, direction, self.length)
+
+    def is_corner(self, s: float) -> bool:
+        """Whether ``s`` is an end of the survey, the fitted line's only corners."""
+        return s in (0.0, self.length)
 
     def first_level_point(self, start: float) -> float:
-        """Arc length of the first point at or beyond ``start`` where the slope reaches 0 (the foot) [m]."""
+        """Arc length of the foot: the first point at or beyond ``start`` where the slope reaches 0,
+        not inside a wiggle (:func:`.survey.level_point`); the last point if there is none."""
         grid = np.linspace(start, self.length, max(2, int(NODES * (self.length - start) / self.length) + 2))
-        level = np.flatnonzero(self.slope(grid) <= 0.0)
-        if level.size == 0:
+        slope = self.slope(grid)
+        level = (slope <= 0.0) & np.concatenate(([True], slope[:-1] > 0.0))
+        index = level_point(grid, self.position(grid)[1], level, start)
+        if index is None:
             return self.length
-        index = int(level[0])
         if index == 0:
             return float(start)
         low, high = grid[index - 1], grid[index]
@@ -279,8 +289,36 @@ class ProfileGround:
             low, high = (middle, high) if self.slope(middle) > 0.0 else (low, middle)
         return float(high)
 
+    def landing_time(self, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float:
+        """Time [s] of the first meeting of the path ``(x0 + vx t, z0 + vz t − g t²/2)`` with the ground.
 
-def release_at(ground: ProfileGround, x: float) -> float:
+        The gap between path and ground is sampled at a twentieth of the survey spacing
+        along x (finer than any crest the fitted line can have), in growing chunks until it
+        turns negative. Then bisection.
+        """
+
+        def gap(t):
+            return z0 + vz * t - 0.5 * gravity * t * t - self.height(x0 + vx * t)
+
+        spacing = float(np.min(np.diff(self.x))) / 20.0
+        step = spacing / abs(vx) if vx != 0.0 else max(abs(vz), 1.0) / gravity / 100.0
+        start = 0.0
+        while True:
+            times = start + step * np.arange(1, 4097)
+            values = gap(times)
+            below = np.flatnonzero(values < 0.0)
+            if below.size:
+                index = int(below[0])
+                low, high = (times[index - 1] if index else start), times[index]
+                break
+            start, step = times[-1], step * 2.0
+        for _ in range(80):
+            middle = 0.5 * (low + high)
+            low, high = (middle, high) if gap(middle) >= 0.0 else (low, middle)
+        return float(high)
+
+
+def release_at(ground, x: float) -> float:
     """Arc length of the release at horizontal position ``x``; raises ``ValueError`` outside the survey."""
     if not ground.x[0] <= x <= ground.x[-1]:
         raise ValueError(
@@ -289,7 +327,7 @@ def release_at(ground: ProfileGround, x: float) -> float:
     return float(ground.arc_length_at_x(x))
 
 
-def check_profile_scale(ground: ProfileGround) -> None:
+def check_profile_scale(ground) -> None:
     """Refuse profiles too short or too long to compute (lengths outside 1e-3 m to 1e7 m)."""
     if not 1e-3 <= ground.length <= 1e7:
         raise ValueError(f"the profile is {ground.length:.3g} m long; allowed 1e-3 to 1e7 m")

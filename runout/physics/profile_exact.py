@@ -5,10 +5,13 @@ While a Coulomb block moves in +x and stays on the ground, with β = atan(−z�
 
     v²(x) = e^{2µβ(x)} [v₀² e^{−2µβ₀} + 2g ∫_{x₀}^{x} e^{−2µβ}(−z′ − µ) dx′],
 
-and without the curvature term ``v² = v₀² + 2g [(z₀ − z) − µ (x − x₀)]``. The stop is the
-first root of v²; the time is ``∫ ds / v``. Where the motion would not be one-way on the
-ground (a reversal on a counter-slope, a lift-off, a flight off a rising end of the survey,
-a start uphill) the first integral does not apply and the case is refused with the reason.
+and without the curvature term ``v² = v₀² + 2g [(z₀ − z) − µ (x − x₀)]``. On a polyline
+reading β jumps at the corners and the formula is the corner rule itself: through a concave
+corner e^{2µβ} falls by e^{−2µΔβ}. The stop is the first root of v²; the time is
+``∫ ds / v``, piece by piece between the breaks of slope. Where the motion would not be
+one-way on the ground (a reversal on a counter-slope, a lift-off or a convex corner, a
+flight off a rising end of the survey, a start uphill) the first integral does not apply
+and the case is refused with the reason.
 """
 
 from __future__ import annotations
@@ -44,16 +47,16 @@ class _Line:
         self.v0 = problem.release_speed
 
     def slope(self, x):
-        return np.arctan(-self.ground.spline(x, 1))
+        return np.arctan(-self.ground.gradient(x))
 
     def integrand(self, x):
         """``e^{−2µβ}(−z′ − µ)``."""
-        return np.exp(-2.0 * self.mu * self.slope(x)) * (-self.ground.spline(x, 1) - self.mu)
+        return np.exp(-2.0 * self.mu * self.slope(x)) * (-self.ground.gradient(x) - self.mu)
 
     def speed_squared(self, x, integral):
         """v² from the integral ∫_{x₀}^{x} of the integrand (curvature on), or from the heights (off)."""
         if not self.curvature:
-            drop = float(self.ground.spline(self.x0)) - self.ground.spline(x)
+            drop = float(self.ground.height(self.x0)) - self.ground.height(x)
             return self.v0**2 + 2.0 * self.g * (drop - self.mu * (x - self.x0))
         start = math.exp(-2.0 * self.mu * float(self.slope(self.x0)))
         return np.exp(2.0 * self.mu * self.slope(x)) * (self.v0**2 * start + 2.0 * self.g * integral)
@@ -78,8 +81,7 @@ class _Line:
     def normal_over_weight(self, x, speed_squared):
         if not self.curvature:
             return np.cos(self.slope(x))
-        z1, z2 = self.ground.spline(x, 1), self.ground.spline(x, 2)
-        return np.cos(self.slope(x)) + speed_squared * z2 / (1.0 + z1 * z1) ** 1.5 / self.g
+        return np.cos(self.slope(x)) + speed_squared * self.ground.curvature_at_x(x) / self.g
 
 
 def _bisect(function, low, high, iterations=80):
@@ -91,15 +93,21 @@ def _bisect(function, low, high, iterations=80):
 
 
 def _travel_time(line: _Line, x_from: float, x_to: float, speed_squared_at) -> float:
-    """``∫ ds / v`` from ``x_from`` to ``x_to``: ``x = x_from + (x_to − x_from)(3σ² − 2σ³)`` removes the
-    inverse-square-root ends of a start from rest and of a stop; Gauss–Legendre in σ (the oracle's rule)."""
-    sigma, weights = _legendre(160)
-    span = x_to - x_from
-    x = x_from + span * sigma * sigma * (3.0 - 2.0 * sigma)
-    jacobian = 6.0 * span * sigma * (1.0 - sigma)
-    stretch = np.sqrt(1.0 + line.ground.spline(x, 1) ** 2)
-    speed = np.sqrt(np.maximum([speed_squared_at(value) for value in x], 1e-300))
-    return float(np.sum(weights * jacobian * stretch / speed))
+    """``∫ ds / v`` from ``x_from`` to ``x_to``, piece by piece between the breaks of slope (where v
+    jumps): on each ``x = a + (b − a)(3σ² − 2σ³)`` removes the inverse-square-root ends of a start
+    from rest and of a stop; Gauss–Legendre in σ (the oracle's rule)."""
+    inside = line.ground.breaks[0]
+    edges = np.concatenate(([x_from], inside[(inside > x_from) & (inside < x_to)], [x_to]))
+    sigma, weights = _legendre(160 if edges.size == 2 else 40)
+    total = 0.0
+    for low, high in zip(edges[:-1], edges[1:]):
+        span = high - low
+        x = low + span * sigma * sigma * (3.0 - 2.0 * sigma)
+        jacobian = 6.0 * span * sigma * (1.0 - sigma)
+        stretch = np.sqrt(1.0 + line.ground.gradient(x) ** 2)
+        speed = np.sqrt(np.maximum([speed_squared_at(value) for value in x], 1e-300))
+        total += float(np.sum(weights * jacobian * stretch / speed))
+    return total
 
 
 def solve_profile_exact(problem: Problem) -> ProfileRunout:
@@ -113,7 +121,9 @@ def solve_profile_exact(problem: Problem) -> ProfileRunout:
         raise ValueError(
             "--method exact on a profile follows a block moving in +x; this one slides back: use the integrator"
         )
+    breaks, convex = track.ground.breaks
     edges = np.linspace(line.x0, float(track.ground.x[-1]), max(64, int(8 * track.ground.x.size)))
+    edges = np.union1d(edges, breaks[breaks > line.x0])  # the integrand jumps there
     cumulative = line.cumulative(edges)
     speed_squared = line.speed_squared(edges, cumulative)
 
@@ -123,11 +133,16 @@ def solve_profile_exact(problem: Problem) -> ProfileRunout:
     stopped = np.flatnonzero(speed_squared[1:] <= 0.0)
     x_end = _bisect(at, edges[stopped[0]], edges[stopped[0] + 1]) if stopped.size else float(edges[-1])
     travelled = edges <= x_end
+    passed = breaks[convex & (breaks > line.x0) & (breaks < x_end)]
+    if problem.curvature and passed.size:
+        raise ValueError(
+            f"--method exact: the block takes off at the convex corner at x = {passed[0]:.6g} m: use the integrator"
+        )
     normal = line.normal_over_weight(edges[travelled], np.maximum(speed_squared[travelled], 0.0))
     if np.any(normal < 0.0):
         where = float(edges[travelled][np.argmax(normal < 0.0)])
         raise ValueError(f"--method exact: the block would lift off near x = {where:.6g} m: use the integrator")
-    end_slope = float(line.slope(x_end))
+    end_slope = float(line.slope(x_end - 1e-9 * max(abs(x_end), 1.0)))  # the ground it arrives on
     return _result(problem, line, edges, cumulative, travelled, at, x_end, end_slope, stopped.size > 0)
 
 
@@ -162,8 +177,9 @@ def _result(problem, line, edges, cumulative, travelled, at, x_end, end_slope, s
     v_end = math.sqrt(max(at(x_end), 0.0)) if not stopped else 0.0
     t_end = _travel_time(line, line.x0, x_end, lambda x: max(at(x), 0.0))
     s_flat, t_flat, stop_x = None, 0.0, x_end
-    if not stopped:  # on the horizontal beyond the survey, the velocity's part across it lost
-        s_flat, t_flat = problem.friction.flat_runout(v_end * math.cos(end_slope), problem.gravity)
+    if not stopped:  # onto the horizontal beyond the survey through the concave corner at its end
+        corner = math.exp(-line.mu * end_slope) if problem.curvature else 1.0
+        s_flat, t_flat = problem.friction.flat_runout(v_end * corner, problem.gravity)
         stop_x = x_end + s_flat
     grid = np.append(edges[travelled], x_end)  # the end: where a stop's N/W = cos β may be largest
     squares = np.append(line.speed_squared(edges[travelled], cumulative[travelled]), at(x_end))

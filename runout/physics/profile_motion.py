@@ -1,4 +1,4 @@
-"""The block on a surveyed profile: motion both ways, lift-off, flight and landing (SPEC §3.1).
+"""The block on a surveyed profile: motion both ways, corners, lift-off, flight and landing (SPEC §3.1).
 
 The motion is a sequence of phases. On the ground each phase of all lanes is one
 lockstep integration by the method of curvature, in the direction of motion (the slope
@@ -7,13 +7,21 @@ and ends at one of these events:
 
 - **stop** (``v = 0``): the block rests where ``|tan β| ≤ µ``, else it slides back
   (a reversal); after ``MAX_REVERSALS`` it is reported as oscillating;
-- **lift-off** (``N/W`` falls to 0 on a convex crest): a ballistic flight
-  (``x'' = 0``, ``z'' = −g``) to the first point where the path meets the ground; at the
-  landing the normal part of the velocity is lost (times ``e_n`` it bounces) and the
+- **lift-off** (``N/W`` falls to 0 on a convex crest of a smooth reading): a ballistic
+  flight (``x'' = 0``, ``z'' = −g``) to the first point where the path meets the ground;
+  at the landing the normal part of the velocity is lost (times ``e_n`` it bounces) and the
   tangential part kept times ``e_t``;
 - **the foot** (first passage): ``v_foot``, and the motion goes on;
-- **the end of the survey**: beyond it the ground is horizontal and the run-out is the
-  basal law's flat run-out in closed form (``ran_past_profile``).
+- **a corner**: a break of slope of a polyline reading, or an end of the survey, beyond
+  which the ground is horizontal. Through a concave corner, where the slope seen falls by
+  ``Δβ``, ``v²`` is multiplied by ``e^{−2µΔβ}`` (the limit of a tangent arc of any radius;
+  nothing is lost with the curvature term off); at a convex corner a moving block takes off
+  (with the curvature term off it follows the ground). A block in a V-notch (a corner with the
+  ground rising on both sides) whose speed would take it less than ``V_NOTCH_CLIMB`` up a plane
+  too steep to hold it rests in the notch: the reversals would otherwise shorten
+  geometrically without end.
+  Beyond an end the run-out is the basal law's flat run-out in closed form
+  (``ran_past_profile``).
 """
 
 from __future__ import annotations
@@ -26,13 +34,15 @@ import numpy as np
 
 from .curvature import Halt, Reach, Settings, integrate
 from .lanes import MixedLaws, RunoutLanes, grouped
-from .profile import ProfileGround
 from .runout import IntegrationFailure, Problem, Runout, at_rest
 
 #: Direction changes after which a block that would oscillate without end is stopped.
 MAX_REVERSALS = 100
-#: Bounces at one landing before the block is put on the ground.
+#: Bounces at one landing before the block is put on the ground; also the most flights in a row
+#: without a ground phase between them, after which the run ends as "bouncing".
 MAX_BOUNCES = 50
+#: Climb [m] up a plane too steep to hold the block below which a block in a concave corner rests there.
+V_NOTCH_CLIMB = 0.01
 #: Rebound speed below which a landing does not bounce but slides on [m/s]. With e_n > 0 the
 #: bounces shorten geometrically without end, each costing e_t of the tangential speed: below
 #: this the block is in contact (rockfall codes' "minimum velocity", e.g. RocFall's 0.1 m/s).
@@ -43,7 +53,7 @@ BOUNCE_SPEED = 0.1
 class ProfileTrack:
     """A profile from its release point on: ``s`` is the arc length from the release, +x positive."""
 
-    ground: ProfileGround
+    ground: object  #: a :class:`~.polyline.PolylineGround` or a :class:`~.profile.SplineGround`
     release: float  #: arc length of the release from the first point [m]
     foot: float  #: arc length of the foot from the first point [m]
     restitution_normal: float = 0.0
@@ -70,8 +80,13 @@ class ProfileTrack:
 
     @property
     def smoothing_rms(self) -> float:
-        """RMS vertical misfit of the fitted line to the survey [m]."""
+        """RMS vertical misfit of the ground line read to the survey [m]."""
         return self.ground.smoothing_rms
+
+    @property
+    def reading(self) -> str:
+        """How the survey is read: ``polyline`` (planes between the points) or ``smooth``."""
+        return self.ground.reading
 
     @cached_property
     def release_slope(self) -> float:
@@ -127,12 +142,13 @@ class ProfileLanes:
     def geometry(self, y):
         s = self.origin + self.direction * y * self.scale
         if len(self.grounds) == 1:
-            slope, curvature = self.grounds[0].geometry(s)
+            slope, curvature = self.grounds[0].geometry(s, self.direction)
         else:
             slope, curvature = np.empty(np.shape(s)), np.empty(np.shape(s))
+            direction = np.broadcast_to(self.direction, np.shape(s))
             for index, ground in enumerate(self.grounds):
                 mine = np.broadcast_to(self.ground_of == index, np.shape(s))
-                slope[mine], curvature[mine] = ground.geometry(s[mine])
+                slope[mine], curvature[mine] = ground.geometry(s[mine], direction[mine])
         return self.direction * slope, curvature * self.scale
 
 
@@ -142,6 +158,7 @@ class LiftOff:
 
     system: RunoutLanes
     name: str = "lift-off"
+    inside = True  #: N/W may dip below 0 and back within one step
 
     def value(self, lanes, y, yp, ypp):
         _, observe = self.system.bind(lanes)
@@ -152,6 +169,89 @@ class LiftOff:
 
     def settle(self, lanes, y, yp):
         return y, yp
+
+
+@dataclass(frozen=True)
+class Corners:
+    """The corners of the lanes' grounds (breaks of slope of a polyline, the ends of the survey),
+    met in the direction of motion: an event that applies the concave corner's rule and goes on.
+
+    Through an ordinary concave corner, where the slope seen falls by ``Δβ``, the speed is
+    multiplied by ``e^{−µΔβ}`` (1 with the curvature term off) and the lane goes on to the next
+    corner. The phase ends at the corners where more happens, for :func:`_corner` to act on:
+    a convex one with the curvature term on (a take-off), an end of the survey, the foot, a
+    V-notch (the ground rising on both sides). The corners of all grounds are one flat array;
+    ``ahead`` is each lane's next corner in it, moved on as the lane passes one.
+    """
+
+    arc: np.ndarray  #: arc lengths of the corners [m], ground by ground
+    left: np.ndarray  #: slope on the −x side of each corner [rad]
+    right: np.ndarray  #: slope on the +x side of each corner [rad]
+    ending: np.ndarray  #: per corner: the end of a survey
+    first: np.ndarray  #: per lane: index of its ground's first corner
+    last: np.ndarray  #: per lane: index of its ground's last corner
+    ahead: np.ndarray  #: per lane: index of the next corner ahead (changed as the lane passes corners)
+    foot: np.ndarray  #: per lane: index of its foot corner, not yet passed, or −1
+    origin: np.ndarray  #: per lane: arc length where the phase starts [m]
+    direction: np.ndarray
+    scale: np.ndarray  #: ℓ [m]
+    mu: np.ndarray  #: the basal law's Coulomb coefficient
+    curved: np.ndarray  #: the normal force has its curvature term
+    name: str = "corner"
+
+    @classmethod
+    def of(cls, lanes: list) -> Corners:
+        grounds = list(dict.fromkeys(lane.ground for lane in lanes))
+        sizes = np.array([ground.corners.size for ground in grounds])
+        offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        arc = np.concatenate([ground.corners for ground in grounds])
+        left = np.concatenate([ground.corner_slopes[0] for ground in grounds])
+        right = np.concatenate([ground.corner_slopes[1] for ground in grounds])
+        ending = np.concatenate([np.isin(np.arange(size), (0, size - 1)) for size in sizes])
+        which = np.array([grounds.index(lane.ground) for lane in lanes])
+        ahead, foot = [], []
+        for lane, offset in zip(lanes, offsets[which]):
+            corners, tolerance = lane.ground.corners, 1e-12 * max(lane.ground.length, 1.0)
+            if lane.direction > 0:
+                ahead.append(offset + int(np.searchsorted(corners, lane.s + tolerance, side="right")))
+            else:
+                ahead.append(offset + int(np.searchsorted(corners, lane.s - tolerance, side="left")) - 1)
+            at_foot = np.flatnonzero(np.abs(corners - lane.track.foot) <= 1e-9 * max(lane.ground.length, 1.0))
+            passed = lane.v_foot is not None or lane.direction < 0
+            foot.append(offset + int(at_foot[0]) if at_foot.size and not passed else -1)
+        return cls(
+            arc, left, right, ending, offsets[which], offsets[which] + sizes[which] - 1,
+            np.array(ahead), np.array(foot),
+            np.array([lane.s for lane in lanes]), np.array([lane.direction for lane in lanes]),
+            np.array([lane.track.length_scale for lane in lanes]),
+            np.array([lane.problem.friction.mu for lane in lanes]),
+            np.array([lane.problem.curvature for lane in lanes]),
+        )  # fmt: skip
+
+    def _target(self, lanes):
+        """``y`` of each lane's next corner, inf if there is none."""
+        index = self.ahead[lanes]
+        inside = (index >= self.first[lanes]) & (index <= self.last[lanes])
+        arc = self.arc[np.clip(index, 0, self.arc.size - 1)]
+        return np.where(inside, np.abs(arc - self.origin[lanes]) / self.scale[lanes], np.inf)
+
+    def value(self, lanes, y, yp, ypp):
+        return y - self._target(lanes), yp
+
+    def settle(self, lanes, y, yp):
+        return np.broadcast_to(self._target(lanes), np.shape(y)).copy(), yp
+
+    def apply(self, lanes, y, yp):
+        index, direction = self.ahead[lanes], self.direction[lanes]
+        before = np.where(direction > 0, self.left[index], self.right[index])
+        after = np.where(direction > 0, self.right[index], self.left[index])
+        turn = direction * (before - after)  # how much the slope seen falls: > 0 concave
+        curved = self.curved[lanes]
+        notch = (direction * before > 0.0) & (direction * after < 0.0)
+        ended = self.ending[index] | (index == self.foot[lanes]) | notch | (curved & (turn < 0.0))
+        factor = np.where(curved & (turn > 0.0), np.exp(-self.mu[lanes] * turn), 1.0)
+        self.ahead[lanes] = np.where(ended, index, index + direction.astype(int))
+        return y, np.where(ended, yp, yp * factor), ended
 
 
 @dataclass
@@ -170,23 +270,29 @@ class Lane:
     peaks: dict = field(default_factory=lambda: {"v": 0.0, "amplification": -math.inf, "N_over_W": -math.inf})
     flights: list = field(default_factory=list)
     phases: list = field(default_factory=list)  #: (outcome, lane, origin, direction, t0, ℓ, g) for histories
-    end: str | None = None  #: "rest", "oscillating", "unbounded", "flat" (or "failed") once finished
+    end: str | None = None  #: "rest", "oscillating", "bouncing", "unbounded", "flat" (or "failed") once finished
     error: Exception | None = None
     stop: tuple | None = None
     s_flat: float | None = None
     flat_start: tuple | None = None  #: (t, s, speed, direction) where the run-out beyond the survey begins
-    turns: list = field(default_factory=list)  #: (x, z) of each reversal
+    turns: list = field(default_factory=list)  #: (x, z, t) of each reversal
+    reach: tuple | None = None  #: (x, z, t): the furthest point in +x so far
 
     @property
     def track(self) -> ProfileTrack:
         return self.problem.track
 
     @property
-    def ground(self) -> ProfileGround:
+    def ground(self):
         return self.problem.track.ground
 
     def offer(self, name: str, value: float) -> None:
         self.peaks[name] = max(self.peaks[name], value)
+
+    def offer_reach(self, x: float, z: float) -> None:
+        """A point the block passes at this lane's time: the reach if it is the furthest in +x so far."""
+        if self.reach is None or x > self.reach[0]:
+            self.reach = (x, z, self.time)
 
 
 def solve_profiles(problems, settings: Settings = Settings(), record: bool = False) -> list:
@@ -199,6 +305,7 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
         slope = problem.track.release_slope
         direction = 1.0 if problem.release_speed > 0.0 or slope > 0.0 else -1.0
         lanes.append(Lane(problem, problem.track.release, problem.release_speed, direction))
+        lanes[-1].offer_reach(*_point(lanes[-1]))
         results.append(lanes[-1])
     active = list(lanes)
     while active:
@@ -221,27 +328,29 @@ def _guarded(lane: Lane, step, *args) -> None:
 
 
 def _before_phase(lane: Lane) -> None:
-    """Until the block is on the survey and pressed onto it: at an end of the survey it
-    goes on horizontally (or flies off a rising end); where N < 0 it flies."""
-    ground = lane.ground
+    """Until the block is on the survey and pressed onto it: beyond an end of the survey it runs
+    out on the horizontal; where N < 0 (a smooth reading's crest) it flies. After ``MAX_BOUNCES``
+    flights in a row without a ground phase the run ends as "bouncing"."""
     for _ in range(MAX_BOUNCES):
-        if lane.s >= ground.length and lane.direction > 0 or lane.s <= 0.0 and lane.direction < 0:
-            seen = lane.direction * float(ground.slope(lane.s))  # at the end itself, or 0 on the extension
-            if seen < 0.0 and lane.speed > 0.0:  # a rising end: a convex corner throws the block
-                _fly(lane)
-                continue
-            lane.speed *= math.cos(seen)  # a concave corner: the velocity's part across the flat is lost
+        if _beyond_survey(lane):
             _flat_run_out(lane)
             return
         if not (lane.speed > 0.0 and _normal_over_weight(lane) < 0.0):
             return
-        _fly(lane)
-    raise RuntimeError("the block keeps leaving the ground without a ground phase")
+        _fly(lane, float(lane.ground.slope(lane.s, lane.direction)))
+    lane.end = "bouncing"
+
+
+def _beyond_survey(lane: Lane) -> bool:
+    """Whether the block is on a horizontal extension, moving away from the survey."""
+    length = lane.ground.length
+    return lane.s >= length and lane.direction > 0 or lane.s <= 0.0 and lane.direction < 0
 
 
 def _normal_over_weight(lane: Lane) -> float:
     curvature = float(lane.ground.curvature(lane.s)) if lane.problem.curvature else 0.0
-    return math.cos(float(lane.ground.slope(lane.s))) + lane.speed**2 * curvature / lane.problem.gravity
+    slope = float(lane.ground.slope(lane.s, lane.direction))
+    return math.cos(slope) + lane.speed**2 * curvature / lane.problem.gravity
 
 
 def _ground_phase(active, settings, record) -> None:
@@ -254,9 +363,9 @@ def _ground_phase(active, settings, record) -> None:
     laws = grouped([lane.problem.friction for lane in active], MixedLaws, scale, gravity)
     centripetal = np.array([1.0 if lane.problem.curvature else 0.0 for lane in active])
     system = RunoutLanes(track, laws, centripetal)
-    end = np.array([(lane.ground.length - lane.s) if lane.direction > 0 else lane.s for lane in active]) / scale
     foot = np.array([_to_foot(lane) for lane in active]) / scale
-    events = (Halt("stop"), LiftOff(system), Reach("foot", foot), Reach("end", end))
+    lift_off = (LiftOff(system),) if any(lane.ground.curved and lane.problem.curvature for lane in active) else ()
+    events = (Halt("stop"), *lift_off, Reach("foot", foot), Corners.of(active))
     speeds = np.array([lane.speed for lane in active]) / np.sqrt(gravity * scale)
     outcome = integrate(system, events, np.zeros(len(active)), speeds, settings, record)
     for index, lane in enumerate(active):
@@ -283,8 +392,11 @@ def _end_of_phase(lane: Lane, outcome, index, events, scale, gravity, record) ->
 
 
 def _to_foot(lane: Lane) -> float:
-    """Distance [m] to the foot ahead, or infinity once passed or when moving away from it."""
+    """Distance [m] to the foot ahead, or infinity once passed, when moving away from it, or where
+    the foot is a corner (passing the corner records it)."""
     if lane.v_foot is not None or lane.direction < 0 or lane.track.foot < lane.s:
+        return math.inf
+    if lane.ground.is_corner(lane.track.foot):
         return math.inf
     return lane.track.foot - lane.s
 
@@ -293,21 +405,58 @@ def _after(lane: Lane, event: str) -> None:
     if event == "foot":
         lane.v_foot, lane.t_foot = lane.speed, lane.time
         lane.s = lane.track.foot  # exactly there: the next phase starts past the event
-    elif event == "end":
-        lane.s = lane.ground.length if lane.direction > 0 else 0.0
+    elif event == "corner":
+        lane.s = lane.ground.next_corner(lane.s - lane.direction * 1e-9 * lane.ground.length, lane.direction)
+        _corner(lane)
     elif event == "lift-off":
-        _fly(lane)
+        _fly(lane, float(lane.ground.slope(lane.s, lane.direction)))
     else:  # stop
-        slope = float(lane.ground.slope(lane.s))
+        _stop(lane)
+
+
+def _stop(lane: Lane) -> None:
+    """``v = 0`` on the ground: at rest where friction holds the block, else it slides back."""
+    slope = float(lane.ground.slope(lane.s, lane.direction))
+    lane.speed = 0.0
+    x, z = _point(lane)
+    lane.offer_reach(x, z)
+    if lane.problem.friction.holds(slope):
+        lane.end, lane.stop = "rest", (x, z)
+    elif lane.reversals >= MAX_REVERSALS:
+        lane.end, lane.stop = "oscillating", (x, z)
+    else:
+        lane.reversals += 1
+        lane.turns.append((x, z, lane.time))
+        lane.direction = math.copysign(1.0, slope)
+
+
+def _corner(lane: Lane) -> None:
+    """Through the corner at ``lane.s``: the slope seen falls (concave: v² times e^{−2µΔβ}) or
+    rises (convex: the block takes off); with the curvature term off the block just follows.
+    Arriving at the foot records ``v_foot`` (before the corner); a block in a V-notch too slow to
+    climb out rests there."""
+    ground, direction = lane.ground, lane.direction
+    before = float(ground.slope(lane.s, -direction))  # the ground's slopes (+x) on either side
+    after = float(ground.slope(lane.s, direction))
+    turn = direction * (before - after)  # how much the slope seen falls: > 0 concave
+    lane.offer_reach(*_point(lane))
+    if lane.v_foot is None and direction > 0 and abs(lane.s - lane.track.foot) <= 1e-9 * max(ground.length, 1.0):
+        lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
+    if lane.problem.curvature and turn < 0.0 and lane.speed > 0.0:
+        _fly(lane, before)
+        return
+    if lane.problem.curvature and turn > 0.0:
+        lane.speed *= math.exp(-lane.problem.friction.mu * turn)
+    seen, law = direction * after, lane.problem.friction
+    notch = direction * before > 0.0 > seen  # a low point: the ground rises on both sides
+    if notch and not law.holds(after) and _climb(lane.speed, seen, law.mu, lane) < V_NOTCH_CLIMB:
         lane.speed = 0.0
-        if lane.problem.friction.holds(slope):
-            lane.end, lane.stop = "rest", _point(lane)
-        elif lane.reversals >= MAX_REVERSALS:
-            lane.end, lane.stop = "oscillating", _point(lane)
-        else:
-            lane.reversals += 1
-            lane.turns.append(_point(lane))
-            lane.direction = math.copysign(1.0, slope)
+        lane.end, lane.stop = "rest", _point(lane)
+
+
+def _climb(speed: float, seen: float, mu: float, lane: Lane) -> float:
+    """How far [m] a block at ``speed`` climbs a plane rising at ``−seen`` (Coulomb's part of the law)."""
+    return speed * speed / (2.0 * lane.problem.gravity * (math.sin(-seen) + mu * math.cos(seen)))
 
 
 def _point(lane: Lane) -> tuple[float, float]:
@@ -325,25 +474,27 @@ def _flat_run_out(lane: Lane) -> None:
         return
     lane.s += lane.direction * distance
     lane.end, lane.stop = "flat", _point(lane)
+    lane.offer_reach(*lane.stop)
 
 
-def _fly(lane: Lane) -> None:
-    """A ballistic flight from the lane's state to its landing (and any bounces)."""
+def _fly(lane: Lane, slope: float) -> None:
+    """A ballistic flight from the lane's state, along the ground of ``slope`` [rad] it leaves,
+    to its landing (and any bounces, at most ``MAX_BOUNCES``)."""
     ground, g = lane.ground, lane.problem.gravity
-    slope = float(ground.slope(lane.s))
     x, z = _point(lane)
     vx, vz = lane.direction * lane.speed * math.cos(slope), -lane.direction * lane.speed * math.sin(slope)
+    x_foot = float(ground.position(lane.track.foot)[0])
     for _ in range(MAX_BOUNCES):
         takeoff = {"x": x, "z": z, "v": math.hypot(vx, vz), "t": lane.time}
-        duration = landing_time(ground, x, z, vx, vz, g)
-        if lane.v_foot is None and vx > 0.0 and x < float(ground.position(lane.track.foot)[0]) <= x + vx * duration:
-            crossing = (float(ground.position(lane.track.foot)[0]) - x) / vx
+        duration = ground.landing_time(x, z, vx, vz, g)
+        if lane.v_foot is None and vx > 0.0 and x < x_foot <= x + vx * duration:
+            crossing = (x_foot - x) / vx
             lane.v_foot, lane.t_foot = math.hypot(vx, vz - g * crossing), lane.time + crossing
         x, vz = float(x + vx * duration), vz - g * duration
         z = float(ground.height(x))
         lane.time += duration
         lane.s = float(ground.arc_length_at_x(x))
-        slope = float(ground.slope(lane.s))
+        slope = float(ground.slope(lane.s, math.copysign(1.0, vx) if vx else 1.0))
         tangential = vx * math.cos(slope) - vz * math.sin(slope)
         normal = float(vx * math.sin(slope) + vz * math.cos(slope))  # < 0: into the ground
         track = lane.track
@@ -352,6 +503,7 @@ def _fly(lane: Lane) -> None:
         lane.flights.append({"takeoff": takeoff, "landing": landing})
         lane.offer("v", landing["v_in"])
         lane.offer("v", takeoff["v"])
+        lane.offer_reach(x, z)
         bounce = -normal * track.restitution_normal
         if bounce <= BOUNCE_SPEED:
             break
@@ -360,36 +512,6 @@ def _fly(lane: Lane) -> None:
         vz = -along * math.sin(slope) + bounce * math.cos(slope)
     lane.speed = out
     lane.direction = math.copysign(1.0, tangential) if out > 0.0 else math.copysign(1.0, slope or 1.0)
-
-
-def landing_time(ground: ProfileGround, x0, z0, vx, vz, gravity) -> float:
-    """Time [s] of the first meeting of the path ``(x0 + vx t, z0 + vz t − g t²/2)`` with the ground.
-
-    The gap between path and ground is sampled at a twentieth of the survey spacing
-    along x (finer than any crest the fitted line can have), in growing chunks until it
-    turns negative; a gap that dips below zero between two samples is caught by also
-    refining around each sampled minimum. Then bisection.
-    """
-
-    def gap(t):
-        return z0 + vz * t - 0.5 * gravity * t * t - ground.height(x0 + vx * t)
-
-    spacing = float(np.min(np.diff(ground.x))) / 20.0
-    step = spacing / abs(vx) if vx != 0.0 else max(abs(vz), 1.0) / gravity / 100.0
-    start = 0.0
-    while True:
-        times = start + step * np.arange(1, 4097)
-        values = gap(times)
-        below = np.flatnonzero(values < 0.0)
-        if below.size:
-            index = int(below[0])
-            low, high = (times[index - 1] if index else start), times[index]
-            break
-        start, step = times[-1], step * 2.0
-    for _ in range(80):
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if gap(middle) >= 0.0 else (low, middle)
-    return float(high)
 
 
 def _result(problem: Problem, lane) -> Runout:
@@ -414,6 +536,7 @@ def _result(problem: Problem, lane) -> Runout:
         stop_point=lane.stop,
         flat_start=lane.flat_start,
         turns=tuple(lane.turns),
+        reach_point=None if lane.end == "unbounded" else lane.reach,
         phases=tuple(lane.phases),
     )
 
@@ -422,10 +545,11 @@ def _result(problem: Problem, lane) -> Runout:
 class ProfileRunout(Runout):
     """A run on a profile: the stop where the motion ended, and how it got there."""
 
-    end: str = "rest"  #: rest, flat (past the survey), oscillating or unbounded
+    end: str = "rest"  #: rest, flat (past the survey), oscillating, bouncing or unbounded
     stop_point: tuple | None = None
     flat_start: tuple | None = None  #: (t, s, speed, direction) where the run-out beyond the survey begins
-    turns: tuple = ()  #: (x, z) of each reversal
+    turns: tuple = ()  #: (x, z, t) of each reversal
+    reach_point: tuple | None = None  #: (x, z, t) of the furthest point in +x; None if unbounded
     phases: tuple = field(default=(), repr=False, compare=False)  #: ground phases, kept when recorded
 
     def history(self, dt: float | None = None):
@@ -443,7 +567,15 @@ class ProfileRunout(Runout):
         """Where the block rests; None if it never does (unbounded, or oscillating without end)."""
         if not self.released:
             return self.release
-        return None if self.end == "oscillating" else self.stop_point
+        return None if self.end in ENDLESS else self.stop_point
+
+    @property
+    def reach(self):
+        """The furthest point downhill (+x) the block reaches, and when: ``(x, z, t)``; the release
+        for a block that does not move; None for an unbounded run-out."""
+        if not self.released:
+            return (*self.release, 0.0)
+        return self.reach_point
 
     @property
     def foot(self) -> tuple[float, float]:
@@ -452,7 +584,7 @@ class ProfileRunout(Runout):
 
     @property
     def H(self) -> float:
-        if self.end == "oscillating":
+        if self.end in ENDLESS:
             return math.nan
         if self.stop is None:
             return 0.0 - (float(self.problem.track.ground.height(np.inf)) - self.release[1])
@@ -460,7 +592,7 @@ class ProfileRunout(Runout):
 
     @property
     def L(self) -> float:
-        if self.end == "oscillating":
+        if self.end in ENDLESS:
             return math.nan
         return math.inf if self.stop is None else self.stop[0] - self.release[0]
 
@@ -474,5 +606,8 @@ class ProfileRunout(Runout):
     def transition_point(self):
         return None
 
+
+#: Ends of a run at which the block has no rest point: the caps on reversals and on flights in a row.
+ENDLESS = ("oscillating", "bouncing")
 
 ProfileTrack.solve = staticmethod(solve_profiles)  # a family with a motion of its own (see runout.solve_curvature)

@@ -148,6 +148,13 @@ class Runout:
         return x + self.s_flat, z
 
     @property
+    def reach(self) -> tuple[float, float, float] | None:
+        """The furthest point downhill the block reaches and when, ``(x, z, t)``: on a track it
+        goes down one way, the stop; None if unbounded."""
+        stop = self.stop
+        return None if stop is None else (*stop, self.t_stop if self.released else 0.0)
+
+    @property
     def _travel_on_curve(self) -> tuple[float, float]:
         """``(Δx, Δz)`` from the release to the end of the curved part travelled [m]."""
         dx, dz = self.problem.track.displacement(self.s_curve)

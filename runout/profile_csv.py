@@ -1,0 +1,98 @@
+"""A surveyed profile from a CSV file: which columns are the distance and the height (SPEC §3.3).
+
+A first line that is not numbers is a header. With a column named ``distance`` (or ``d``,
+``station``, ``chainage``) that is the horizontal distance x along the profile, and the
+height is the column named ``z`` (or ``elevation``, ``height``); a GIS export's map
+coordinates beside them are left alone. With ``x``, ``y`` and ``z`` and no distance, x and y
+are map coordinates: the points are projected onto the straight line through them (the
+least-squares line, from the first point towards the last), and refused if they stray
+from it. With ``x`` and ``z`` only, or no header, the first two columns are x and z.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DISTANCE_NAMES = ("distance", "d", "station", "chainage")
+HEIGHT_NAMES = ("z", "elevation", "height")
+#: How far [m] map points may stray from their straight line, or this share of its length if more.
+STRAY, STRAY_SHARE = 1.0, 0.01
+
+
+class ProfileCsvError(ValueError):
+    """A CSV profile that cannot be read; the message says what is wrong and what is allowed."""
+
+
+def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """x and z [m] of the profile in a CSV text, and a note of the columns used where a header chose them."""
+    rows = [
+        (number, [cell.strip() for cell in line.split(",")])
+        for number, line in enumerate(text.splitlines(), start=1)
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
+    if not rows:
+        raise ProfileCsvError("no rows of numbers in the file")
+    if _numbers(rows[0][1]):
+        return (*_columns(rows, (0, 1), ("x", "z")), None)
+    header = [cell.lower() for cell in rows.pop(0)[1]]
+    distance = next((name for name in DISTANCE_NAMES if name in header), None)
+    height = next((name for name in HEIGHT_NAMES if name in header), None)
+    if distance is not None and height is not None:
+        x, z = _columns(rows, (header.index(distance), header.index(height)), (distance, height))
+        others = [name for name in ("x", "y") if name in header]
+        if not others:
+            return x, z, None
+        unused = " and ".join(others)
+        return x, z, f"read {distance} as the distance along the profile, {height} as the height ({unused}: not used)"
+    if {"x", "y", "z"} <= set(header):
+        columns = [header.index(name) for name in ("x", "y", "z")]
+        easting, northing, z = _columns(rows, columns, ("x", "y", "z"))
+        return (
+            *_projected(easting, northing, z),
+            "x and y read as map coordinates, projected onto the straight line through the points; z as the height",
+        )
+    if "x" in header and height is not None:
+        return (*_columns(rows, (header.index("x"), header.index(height)), ("x", height)), None)
+    if len(header) == 2:
+        return (*_columns(rows, (0, 1), ("x", "z")), None)
+    raise ProfileCsvError(
+        f"the header {','.join(header)!r} names no distance and height columns: name the horizontal distance"
+        f" {' or '.join(DISTANCE_NAMES)} (or x) and the height {' or '.join(HEIGHT_NAMES)}"
+    )
+
+
+def _columns(rows, columns, names) -> list[np.ndarray]:
+    """The given columns of the rows as arrays of numbers; the first row that has none names its line."""
+    values = []
+    for number, row in rows:
+        picked = [row[column] for column in columns if column < len(row)]
+        if len(picked) != len(columns) or not _numbers(picked):
+            raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {','.join(row)!r}")
+        values.append([float(cell) for cell in picked])
+    return list(np.array(values, dtype=float).reshape(-1, len(columns)).T)
+
+
+def _numbers(cells) -> bool:
+    """Whether the cells are numbers (at least two)."""
+    try:
+        return len(cells) >= 2 and all(isinstance(float(cell), float) for cell in cells)
+    except ValueError:
+        return False
+
+
+def _projected(easting, northing, z):
+    """Distance along the least-squares line through map points (from the first towards the last), and z."""
+    points = np.column_stack((easting, northing))
+    centre = points.mean(axis=0)
+    _, _, axes = np.linalg.svd(points - centre)
+    direction = axes[0] if np.dot(points[-1] - points[0], axes[0]) >= 0.0 else -axes[0]
+    along = (points - points[0]) @ direction
+    across = np.abs((points - centre) @ np.array([-direction[1], direction[0]]))
+    length = float(along.max() - along.min())
+    worst = int(np.argmax(across))
+    if across[worst] > max(STRAY, STRAY_SHARE * length):
+        raise ProfileCsvError(
+            f"the map points x, y do not lie on one straight line (point {worst + 1} is {across[worst]:.3g} m off it):"
+            " give the horizontal distance along the path in a column named distance, or use a dem track with the path"
+        )
+    return along, z
