@@ -23,7 +23,7 @@ from .physics.friction import Coulomb
 from .physics.profile import check_profile_scale
 from .physics.runout import Problem
 from .physics.spiral import LogSpiral, TwoPointFit, fit_two_points
-from .physics.survey import check_points, default_reading, smoothing_for
+from .physics.survey import check_points
 from .physics.tracks import PlaneTrack, SpiralTrack
 from .physics.voellmy import Voellmy
 
@@ -454,7 +454,7 @@ def _profile_track(document: dict, source: str):
         x, z = check_points(x, z)
     except ValueError as error:
         raise _Invalid("track.profile", str(error)) from None
-    track, speed = _on_profile(document, spec, x, z, "track.profile", default_reading(x, z))
+    track, speed = _on_profile(document, spec, x, z, "track.profile")
     return track, speed, () if note is None else (f"track.profile.csv: {note}",)
 
 
@@ -484,68 +484,47 @@ def _dem_track(document: dict, source: str):
 
 
 @lru_cache(maxsize=16)
-def _ground(reading: str, x: bytes, z: bytes, smoothing: float):
+def _ground(x: bytes, z: bytes, reading, smoothing, noise_floor: float, band_x: bytes, band_z: bytes):
     """The ground line of these points as read, built once: a sweep or a Monte Carlo study over
     one profile's friction rebuilds the case for every value, not its line."""
-    from .physics.polyline import PolylineGround
-    from .physics.profile import SplineGround
+    from .physics.reading import read_survey
 
-    x, z = np.frombuffer(x), np.frombuffer(z)
-    return PolylineGround(x, z) if reading == "polyline" else SplineGround(x, z, smoothing)
-
-
-READINGS = ("polyline", "smooth")
-#: A smooth reading may leave the planes between the survey points by this much [m], or by
-#: BAND_SMOOTHINGS times its smoothing if more; beyond, the case is refused.
-BAND, BAND_SMOOTHINGS = 0.5, 5.0
+    band = (np.frombuffer(band_x), np.frombuffer(band_z)) if band_x else None
+    return read_survey(np.frombuffer(x), np.frombuffer(z), reading, smoothing, noise_floor, band)
 
 
-def _read_ground(spec: dict, where: str, x, z, default: tuple, band=(None, None)):
-    """The survey read as ``spec`` says (``reading``, ``smoothing``), else as ``default`` (reading, smoothing).
+def _read_ground(spec: dict, where: str, x, z, default=(None, None), band=None):
+    """The survey read as ``spec`` says (``reading``, ``smoothing``; each from ``default``, else from
+    the data, where not given: :func:`.physics.reading.read_survey`). ``band`` (x, z) is the ground
+    known between the points (a DEM's raster), which a smooth reading must stay on."""
+    from .physics.reading import READINGS, ReadingError
 
-    A smooth reading must stay within :data:`BAND` of the ground it reads: the planes between the
-    points, or ``band`` (x, z) where the ground is known between them (a DEM).
-    """
     reading = spec.get("reading")
     if reading is not None and reading not in READINGS:
         raise _Invalid(
             f"{where}.reading",
-            f"must be polyline (planes between the survey points) or smooth (a smoothing spline, for dense"
-            f" noisy data), got {_show(reading)}",
+            "must be polyline (planes between the survey points, or fitted to them with smoothing) or smooth"
+            f" (a smoothing spline, for dense noisy data), got {_show(reading)}",
         )
     smoothing = None
     if "smoothing" in spec:
         smoothing = _number(spec, "smoothing", where, low=0.0, allowed="an RMS misfit >= 0 in metres")
-        if reading == "polyline" and smoothing > 0.0:
-            raise _Invalid(
-                f"{where}.smoothing", "applies to reading: smooth; the planes of a polyline pass through every point"
-            )
-    if reading is None:
-        reading = default[0] if smoothing is None else ("polyline" if smoothing == 0.0 else "smooth")
-    if reading == "smooth" and smoothing is None:
-        smoothing = default[1] if default[0] == "smooth" else smoothing_for(x, z)
+    if reading is None and smoothing is None:
+        reading, smoothing = default
+    elif reading == "smooth" and smoothing is None and default[0] == "smooth":
+        smoothing = default[1]
+    arrays = [np.ascontiguousarray(value, dtype=float).tobytes() for value in (x, z, *(band or ((), ())))]
     try:
-        ground = _ground(reading, np.asarray(x, float).tobytes(), np.asarray(z, float).tobytes(), smoothing or 0.0)
+        ground = _ground(arrays[0], arrays[1], reading, smoothing, 0.0, arrays[2], arrays[3])
         check_profile_scale(ground)
+    except ReadingError as error:
+        raise _Invalid(where, str(error)) from None
     except ValueError as error:
         raise _Invalid(where, str(error)) from None
-    if reading == "smooth":
-        excursion, at = ground.band_excursion(*band)
-        allowed = max(BAND, BAND_SMOOTHINGS * ground.smoothing)
-        if excursion > allowed:
-            ground_read = "the survey" if band[0] is None else "the raster along the path"
-            remedy = "give more smoothing" if band[0] is None else "sample more finely (spacing) or give more smoothing"
-            raise _Invalid(
-                where,
-                f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m (allowed"
-                f" {allowed:.3g} m: {BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m): a spline"
-                " through these points invents ground between them; read them as planes (reading: polyline)"
-                f" or {remedy}",
-            )
     return ground
 
 
-def _on_profile(document: dict, spec: dict, x, z, where: str, default: tuple, band=(None, None)):
+def _on_profile(document: dict, spec: dict, x, z, where: str, default=(None, None), band=None):
     """The profile track through the points ``x``, ``z`` with the case's release, foot and restitution."""
     from .physics.profile import release_at
     from .physics.profile_motion import ProfileTrack

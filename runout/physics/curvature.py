@@ -355,7 +355,9 @@ def _locate(system, event, crossing: Segment):
 
     Safeguarded Newton on the step size, started from the root of the cubic Hermite
     through the step's ends; once Newton's correction is tiny, a first-order Taylor move
-    of the state finishes it.
+    of the state finishes it, from a trial before the root. From a trial beyond it the state
+    is one extrapolated step to the root instead: the ground may change at the event (a
+    corner), and a state beyond it, or its acceleration, is that of the other side.
     """
     start, span, lanes = crossing.start, crossing.span, crossing.start.lanes
     g_start, rate_start = event.value(lanes, start.y, start.yp, start.ypp)
@@ -378,11 +380,17 @@ def _locate(system, event, crossing: Segment):
         # Newton converges quadratically: once its correction is below √1e-13 of the step,
         # the root is there to 1e-13, and a first-order Taylor move of the state is as good
         close = inside & (np.abs(following - trial) <= 3e-7 * span[todo])
-        if close.any():
-            shift = (following - trial)[close]
+        moving = close & (following >= trial)
+        if moving.any():
+            shift = (following - trial)[moving]
             ypp, d = rhs(best[0], best[1])
-            moved = best[:, close] + shift * np.stack((best[1, close], ypp[close], d[close]))
-            root[todo[close]], at_root[:, todo[close]] = following[close], moved
+            moved = best[:, moving] + shift * np.stack((best[1, moving], ypp[moving], d[moving]))
+            root[todo[moving]], at_root[:, todo[moving]] = following[moving], moved
+        back = close & ~moving
+        if back.any():
+            rhs_back, _ = system.bind(lanes[todo[back]])
+            at, _, _ = extrapolated_step(rhs_back, *(part[todo[back]] for part in start.start), following[back])
+            root[todo[back]], at_root[:, todo[back]] = following[back], at
         done = close | (value == 0.0) | (np.abs(following - trial) <= 1e-13 * span[todo])
         trial, todo = following[~done], todo[~done]
         if todo.size == 0:

@@ -1,7 +1,9 @@
 """A surveyed ground line read as planes between the survey points, joined at sharp corners.
 
 This is what a sparse survey means: a point at each break of slope and a few along each
-plane (SPEC §3.3, ``reading: polyline``). Between two points the ground is a plane of
+plane (SPEC §3.3, ``reading: polyline``); the planes may also be fitted to dense noisy
+points (:func:`.survey.fit_planes`), the vertices then where the fit puts the breaks of
+slope. Between two vertices the ground is a plane of
 slope ``β_i = atan(−Δz/Δx)``; beyond the last point it goes on horizontally at its
 height, and before the first likewise. The planes have no curvature; what a curved track
 does to the normal force happens at the corners, in the limit of a tangent arc of radius
@@ -31,17 +33,25 @@ from .survey import COLLINEAR_TURN, check_points, level_point, next_corner
 class PolylineGround:
     """Planes between surveyed points; ``s`` is the arc length from the first point [m]."""
 
-    x: np.ndarray  #: surveyed horizontal positions [m], strictly increasing
-    z: np.ndarray  #: surveyed heights [m]
+    x: np.ndarray  #: horizontal positions of the vertices [m], strictly increasing: the survey points, or fitted
+    z: np.ndarray  #: heights of the vertices [m]
+    survey: tuple | None = None  #: the surveyed (x, z) the planes were fitted to; None: the vertices themselves
 
     reading = "polyline"
-    smoothing_rms = 0.0  #: the planes pass through every point
     curved = False  #: no curvature between the corners: the block cannot leave a plane
 
     def __post_init__(self):
         x, z = check_points(self.x, self.z)
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "z", z)
+        if self.survey is None:
+            object.__setattr__(self, "survey", (x, z))
+
+    @cached_property
+    def smoothing_rms(self) -> float:
+        """RMS vertical misfit of the planes to the survey [m]: 0 where they pass through every point."""
+        x, z = self.survey
+        return float(np.sqrt(np.mean((self.height(x) - z) ** 2)))
 
     @cached_property
     def plane_slopes(self) -> np.ndarray:

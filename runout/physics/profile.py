@@ -106,6 +106,11 @@ class SplineGround:
     reading = "smooth"
     curved = True  #: curvature everywhere: the block may leave the ground on a crest
 
+    @property
+    def survey(self) -> tuple[np.ndarray, np.ndarray]:
+        """The surveyed points ``(x, z)`` the spline is fitted to."""
+        return self.x, self.z
+
     def __post_init__(self):
         x, z = check_points(self.x, self.z)
         if x.size < 4:

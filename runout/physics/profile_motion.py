@@ -499,13 +499,15 @@ def _fly(lane: Lane, slope: float) -> None:
         normal = float(vx * math.sin(slope) + vz * math.cos(slope))  # < 0: into the ground
         track = lane.track
         out = float(track.restitution_tangential * abs(tangential))
-        landing = {"x": x, "z": z, "v_in": math.hypot(vx, vz), "v_normal": -normal, "v_out": out, "t": lane.time}
+        bounce = -normal * track.restitution_normal
+        rebound = bounce if bounce > BOUNCE_SPEED else 0.0
+        landing = {"x": x, "z": z, "v_in": math.hypot(vx, vz), "v_normal": -normal, "t": lane.time}
+        landing["v_out"] = math.hypot(out, rebound)  # the speed after the landing, a rebound's included
         lane.flights.append({"takeoff": takeoff, "landing": landing})
         lane.offer("v", landing["v_in"])
         lane.offer("v", takeoff["v"])
         lane.offer_reach(x, z)
-        bounce = -normal * track.restitution_normal
-        if bounce <= BOUNCE_SPEED:
+        if not rebound:
             break
         along = math.copysign(out, tangential)
         vx = along * math.cos(slope) + bounce * math.sin(slope)

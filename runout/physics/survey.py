@@ -9,12 +9,9 @@ two ways (SPEC §3.3, ``reading``):
 - **smooth** (:mod:`.profile`): a smoothing spline, for dense noisy data (LiDAR, DEM
   samples), whose noise read as planes would be a corner at every point.
 
-The default (:func:`default_reading`) is chosen from the data: few points are a survey of
-planes; many points whose noise turns the slope by more than :data:`NOISY_TURN` at a point
-are smoothed at their noise level; many exact points are planes where most of them lie on
-planes, and a smooth curve where they turn at every point (a densely sampled curve).
-This module also holds what both readings share: the checks of the points, the noise
-estimate and the foot (:func:`level_point`).
+:mod:`.reading` chooses between them from the data. This module holds what both share: the
+checks of the points, the noise estimate, planes fitted to noisy points (:func:`fit_planes`),
+and the foot (:func:`level_point`).
 """
 
 from __future__ import annotations
@@ -27,7 +24,7 @@ import numpy as np
 STEEPEST_DEG = 89.0
 #: Fewest points of a survey read as a smooth curve by default: fewer are a survey of planes.
 DENSE_POINTS = 50
-#: Slope change [rad] at a point that the noise of dense data must make for it to be smoothed (0.5°).
+#: Slope change [rad] at a point that the noise of dense data must make for them to be noisy (0.5°).
 NOISY_TURN = math.radians(0.5)
 #: Turn [rad] below which a point lies on the plane of its neighbours (exact data read as planes).
 COLLINEAR_TURN = 1e-6
@@ -97,25 +94,73 @@ def turns(x, z) -> np.ndarray:
 
 
 def smoothing_for(x, z, noise_floor: float = 0.0) -> float:
-    """The smoothing [m] of a smooth reading by default: the noise the data show (or ``noise_floor``
-    if more), rounded up."""
+    """The smoothing [m] of a reading by default: the noise the data show (or ``noise_floor`` if
+    more), rounded up."""
     return rounded_up(max(noise_level(x, z), noise_floor))
 
 
-def default_reading(x, z, noise_floor: float = 0.0) -> tuple[str, float]:
-    """How to read these points by default: ``("polyline", 0.0)`` or ``("smooth", smoothing [m])``.
+def is_exact_plane_wise(x, z) -> bool:
+    """Whether dense points are exact and most of them lie on the plane of their neighbours."""
+    return bool(np.median(np.abs(turns(x, z))) < COLLINEAR_TURN)
 
-    ``noise_floor`` [m] is noise the data carry whatever their spread shows (a DEM stored
-    in whole metres: 1/√12 of a metre); it counts as noise and makes the data smooth.
+
+def is_noisy(x, z, noise: float) -> bool:
+    """Whether noise of this deviation [m] turns the slope at a point by more than :data:`NOISY_TURN`."""
+    return noise * math.sqrt(6.0) / float(np.median(np.diff(x))) > NOISY_TURN
+
+
+def fit_planes(x, z, noise: float, shortest: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Planes fitted to dense noisy points: the vertices ``(x, z)`` [m] of a continuous polyline.
+
+    Segmented least squares (Bellman 1961): the partition of the points into runs of at least
+    ``shortest`` points, each fitted by its least-squares line, that minimises the sum of
+    squared misfits plus a penalty ``3 ln(n) σ²`` per run (the Bayesian information criterion
+    of a run's slope, height and break with the noise σ known), by dynamic programming over
+    prefix sums: O(n²). A vertex is where the lines of two neighbouring runs cross, if they
+    cross between the runs' last and first points (give or take one); else the mean of the
+    two lines half-way between those points. The ends are the end runs' lines at the first
+    and last points.
+
+    References
+    ----------
+    .. [1] R. Bellman, "On the approximation of curves by line segments using dynamic
+       programming", Commun. ACM 4(6), 284 (1961).
     """
     x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
-    if x.size < DENSE_POINTS:
-        return "polyline", 0.0
-    noise = max(noise_level(x, z), noise_floor)
-    turn = noise * math.sqrt(6.0) / float(np.median(np.diff(x)))  # the deviation of a point's turn, from its noise
-    if turn <= NOISY_TURN and np.median(np.abs(turns(x, z))) < COLLINEAR_TURN:
-        return "polyline", 0.0  # exact points, most of them on planes
-    return "smooth", rounded_up(noise)  # noisy points, or exact ones densely sampled off a curve
+    count = x.size
+    u = x - x[0]
+    sums = [np.concatenate(([0.0], np.cumsum(value))) for value in (np.ones(count), u, z, u * u, u * z, z * z)]
+    penalty = 3.0 * math.log(count) * max(noise, 1e-12) ** 2
+    cost, start = np.full(count + 1, np.inf), np.zeros(count + 1, dtype=int)
+    cost[0] = 0.0
+    for end in range(shortest, count + 1):  # a run of the points first .. end − 1
+        first = np.arange(0, end - shortest + 1)
+        n, su, sz, suu, suz, szz = (total[end] - total[first] for total in sums)
+        spread, covariance = suu - su * su / n, suz - su * sz / n
+        misfit = np.maximum(szz - sz * sz / n - covariance * covariance / spread, 0.0)
+        total = cost[first] + misfit + penalty
+        best = int(np.argmin(total))
+        cost[end], start[end] = total[best], first[best]
+    runs, end = [], count
+    while end > 0:
+        runs.append((int(start[end]), end))
+        end = int(start[end])
+    lines = [np.polyfit(x[first:end], z[first:end], 1) for first, end in reversed(runs)]
+    bounds = list(reversed(runs))
+    vertex_x, vertex_z = [x[0]], [float(np.polyval(lines[0], x[0]))]
+    for (slope_a, height_a), (slope_b, height_b), (first_a, end_a), (first_b, end_b) in zip(
+        lines[:-1], lines[1:], bounds[:-1], bounds[1:]
+    ):
+        low, high = x[max(end_a - 2, first_a)], x[min(first_b + 1, end_b - 1)]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cross = (height_b - height_a) / (slope_a - slope_b)
+        if not (np.isfinite(cross) and low <= cross <= high):
+            cross = 0.5 * (x[end_a - 1] + x[first_b])
+        vertex_x.append(float(cross))
+        vertex_z.append(0.5 * float(np.polyval((slope_a, height_a), cross) + np.polyval((slope_b, height_b), cross)))
+    vertex_x.append(x[-1])
+    vertex_z.append(float(np.polyval(lines[-1], x[-1])))
+    return np.array(vertex_x), np.array(vertex_z)
 
 
 def level_point(s, z, level, start: float) -> int | None:

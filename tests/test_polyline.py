@@ -1,0 +1,130 @@
+"""Sparse surveys read as planes (reading: polyline), against an independent oracle.
+
+The oracle (tests/planes_oracle.py) solves the same ground plane by plane in closed form with
+the sharp-corner rules of SPEC §3.1 (its own tests check those rules against solve_ivp on
+corners rounded by arcs of shrinking radius). The eight surveys of tests/sparse_surveys.py are
+a geologist's: cliff onto talus onto fan, a bench, a chute with a lip and a wall, quarry
+benches, a convex shoulder, a valley with a counter-slope, a Voellmy rock avalanche, a V-notch.
+Measured: stops within 1e-6 m of the oracle's, every flight's take-off and landing within
+1e-6 m, reversals and flights exact.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+from planes_oracle import run_survey
+from sparse_surveys import SURVEYS, TABLE, as_case
+
+import runout
+
+NAMES = [survey["name"] for survey in SURVEYS]
+
+
+def simulated(survey, **profile):
+    case = as_case(survey)
+    case["track"]["profile"].update(profile)
+    return runout.simulate(runout.case_from_dict(case))
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def pair(request):
+    survey = next(survey for survey in SURVEYS if survey["name"] == request.param)
+    return survey, run_survey(survey), simulated(survey)
+
+
+def test_a_sparse_survey_is_read_as_planes_by_default(pair):
+    survey, _, result = pair
+    assert result.to_dict()["reading"] == "polyline"
+    assert result.to_dict()["smoothing_rms"] == 0.0
+
+
+def test_the_stop_is_the_sharp_corner_answer(pair):
+    survey, oracle, result = pair
+    assert result.run.end == oracle["end"] == TABLE[survey["name"]]["end"]
+    assert result.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-5)
+    assert result.stop[1] == pytest.approx(oracle["stop"]["z"], abs=1e-5)
+    assert result.t_stop == pytest.approx(oracle["t_stop"], rel=1e-7)
+
+
+def test_reversals_and_reach_are_the_sharp_corner_answer(pair):
+    _, oracle, result = pair
+    assert result.reversals == oracle["reversals"]
+    assert result.reach[0] == pytest.approx(oracle["reach"]["x"], abs=1e-5)
+    assert result.reach[2] == pytest.approx(oracle["reach"]["t"], rel=1e-7)
+
+
+def test_every_flight_takes_off_and_lands_where_the_oracle_says(pair):
+    _, oracle, result = pair
+    assert len(result.flights) == len(oracle["flights"])
+    for flight, expected in zip(result.flights, oracle["flights"]):
+        for end in ("takeoff", "landing"):
+            assert flight[end]["x"] == pytest.approx(expected[end]["x"], abs=1e-5), end
+            assert flight[end]["z"] == pytest.approx(expected[end]["z"], abs=1e-5), end
+        assert flight["landing"]["v_normal"] == pytest.approx(expected["landing"]["v_normal"], abs=1e-6)
+        assert flight["landing"]["v_out"] == pytest.approx(expected["landing"]["v_out"], abs=1e-6)
+
+
+def test_the_foot_and_the_speed_there(pair):
+    """v_foot is the speed on arrival at the foot; the oracle's is after its corner, e^{−µΔβ} less."""
+    survey, oracle, result = pair
+    assert result.foot[0] == pytest.approx(oracle["foot_x"], abs=1e-9)
+    if oracle["v_foot"] is None:
+        assert result.v_foot is None
+        return
+    ground = result.case.problem.track.ground
+    foot = result.case.problem.track.foot
+    turn = float(ground.slope(foot, -1.0) - ground.slope(foot, 1.0))
+    factor = math.exp(-result.mu * turn) if result.case.problem.curvature else 1.0
+    assert result.v_foot * factor == pytest.approx(oracle["v_foot"], rel=1e-7)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_smoothing_zero_reads_the_points_as_planes(name):
+    survey = next(survey for survey in SURVEYS if survey["name"] == name)
+    default, planes = simulated(survey), simulated(survey, smoothing=0)
+    assert planes.to_dict()["reading"] == "polyline"
+    assert planes.to_dict() == default.to_dict()
+
+
+def test_the_exact_method_gives_the_oracles_stop_where_it_applies():
+    """One way down, Coulomb, no convex corner taken with the curvature term on: the bench with the
+    curvature term off (the first integral is the corner rule itself)."""
+    survey = next(survey for survey in SURVEYS if survey["name"] == "slope with a bench (curvature off)")
+    exact = runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
+    oracle = run_survey(survey)
+    assert exact.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)
+    assert exact.t_stop == pytest.approx(oracle["t_stop"], rel=1e-7)
+
+
+def test_the_exact_method_refuses_a_convex_corner():
+    survey = next(survey for survey in SURVEYS if survey["name"] == "chute, lip and wall")
+    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 20 m"):
+        runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    drops=st.lists(st.floats(0.05, 1.2), min_size=2, max_size=8),
+    widths=st.lists(st.floats(10.0, 120.0), min_size=8, max_size=8),
+    mu=st.floats(0.1, 0.5),
+)
+def test_without_the_curvature_term_a_one_way_run_obeys_heims_line(drops, widths, mu):
+    """Planes falling ever less steeply (concave corners only) into a level floor, curvature off:
+    no corner costs anything, and H/L = µ exactly (SPEC §3.1), to the integrator's tolerance."""
+    slopes = np.sort(np.array(drops))[::-1]
+    x = np.concatenate(([0.0], np.cumsum(widths[: slopes.size]), [np.sum(widths[: slopes.size]) + 5000.0]))
+    z = np.concatenate(([0.0], -np.cumsum(np.array(widths[: slopes.size]) * slopes), [0.0]))
+    z[-1] = z[-2]
+    if math.atan(slopes[0]) <= math.atan(mu) + 1e-3:
+        return
+    case = runout.case_from_dict({
+        "track": {"profile": {"points": np.column_stack((x, z)).tolist()}},
+        "friction": {"mu": mu}, "curvature": False,
+    })  # fmt: skip
+    result = runout.simulate(case, tol=1e-13)
+    assert result.reversals == 0
+    assert_allclose(result.H_over_L, mu, rtol=1e-9)
