@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -16,6 +17,7 @@ BUNDLED = sorted(str(path) for path in CASES.glob("*.yaml"))
 EXAMPLE2 = str(CASES / "example2-frictional-spiral.yaml")
 PLANE = str(CASES / "planar-incline.yaml")
 SURVEY = str(CASES / "survey-slope.yaml")
+UNCERTAIN = str(CASES / "uncertain-spiral.yaml")
 
 
 def invoke(*arguments, input=None):
@@ -119,17 +121,38 @@ def test_a_frictionless_sphere_slides_without_spin():
         (["sweep-mu", PLANE, "--plot", "{folder}/s.png"], "--plot"),
         (["fit-spiral", "--p1", "0,300,45", "--p2", "600,0,0", "--mu", "0.2", "--emit-case", "{folder}/c.yaml"],
          "--emit-case"),
+        (["simulate", PLANE, "--geojson", "{folder}/g.geojson"], "--geojson"),
+        (["sweep", PLANE, "--param", "friction.mu", "--values", "0.3", "--plot", "{folder}/s.png"], "--plot"),
+        (["empirical", "--volume", "1e6", "--plot", "{folder}/e.png"], "--plot"),
+        (["profile", PLANE, "--csv", "{folder}/p.csv"], "--csv"),
+        (["probabilistic", UNCERTAIN, "--samples", "10", "--plot", "{folder}/p.png"], "--plot"),
+        (["probabilistic", UNCERTAIN, "--samples", "10", "--samples-csv", "{folder}/p.csv"], "--samples-csv"),
     ],
 )  # fmt: skip
 def test_an_output_file_in_a_missing_folder_is_one_clean_error_before_anything_runs(tmp_path, arguments, option):
     folder = tmp_path / "no such folder"
     arguments = [argument.format(folder=folder) for argument in arguments]
     path = arguments[-1]
-    result = invoke(*arguments, "--format", "jsonl")
+    result = invoke(*arguments, *([] if arguments[0] == "profile" else ["--format", "jsonl"]))
     assert result.exit_code == 2
     assert result.stdout == ""
     assert f"Invalid value for '{option}': cannot write {path}: the folder {folder} does not exist" in result.stderr
     assert "internal error" not in result.stderr
+
+
+def test_every_file_a_command_writes_is_checked_by_the_one_output_file_type():
+    """No command declares a file to write with a plain click.Path (and a callback of its own)."""
+    from runout.cli import COMMANDS
+    from runout.cli.files import OutputFile
+
+    context = click.Context(main)
+    written = []
+    for name in COMMANDS:
+        for parameter in main.get_command(context, name).params:
+            if isinstance(parameter.type, click.Path):
+                assert isinstance(parameter.type, OutputFile), (name, parameter.name)
+                written.append((name, parameter.opts[0]))
+    assert ("probabilistic", "--samples-csv") in written and ("simulate", "--series") in written
 
 
 def test_a_series_that_cannot_be_written_is_its_own_error(tmp_path, monkeypatch):

@@ -386,3 +386,26 @@ def test_commands_import_neither_scipy_nor_matplotlib_without_a_plot(uncertain_p
     assert modules_imported_by(["probabilistic", uncertain_plane, "--samples", "5"], heavy) == []
     arguments = ["back-analyse", str(CASES / "planar-incline.yaml"), "--runout", "300"]
     assert modules_imported_by(arguments, heavy) == []
+
+
+def test_samples_of_several_cases_are_numbered_from_one_as_the_help_says(tmp_path):
+    block = {"friction.mu": {"dist": "uniform", "low": 0.2, "high": 0.6}}
+    cases = tmp_path / "two.yaml"
+    cases.write_text(
+        yaml.safe_dump({**PLANE, "uncertain": block}) + "---\n" + yaml.safe_dump({**PLANE, "uncertain": block})
+    )
+    result = probabilistic(str(cases), "--samples", "5", "--samples-csv", str(tmp_path / "s.csv"), "--format", "jsonl")
+    assert result.exit_code == 0
+    assert sorted(path.name for path in tmp_path.glob("s*.csv")) == ["s-1.csv", "s-2.csv"]
+
+
+def test_a_samples_file_that_cannot_be_written_is_one_error_line(uncertain_plane, tmp_path, monkeypatch):
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("runout.cli.probabilistic.open", full, raising=False)
+    path = tmp_path / "s.csv"
+    result = probabilistic(uncertain_plane, "--samples", "5", "--samples-csv", str(path), "--format", "jsonl")
+    assert result.exit_code == 1
+    assert len(result.stdout.splitlines()) == 1  # the study is still printed
+    assert result.stderr == f"error: cannot write {path}: No space left on device\n"

@@ -18,11 +18,21 @@ class OutputError(Exception):
         super().__init__(f"cannot write {path}: {error.strerror or error}")
 
 
-def output_file(ctx, param, value):
-    """Click callback: a file to write must be in a folder that exists."""
-    if value is not None and not Path(value).parent.is_dir():
-        raise click.BadParameter(f"cannot write {value}: the folder {Path(value).parent} does not exist")
-    return value
+class OutputFile(click.Path):
+    """The type of every option that names a file to write: its folder must exist.
+
+    Checked when the options are parsed, so that a wrong folder is a usage error naming
+    the path before anything is computed. ``allow_dash``: ``-`` is standard output.
+    """
+
+    def __init__(self, allow_dash: bool = False):
+        super().__init__(dir_okay=False, writable=True, allow_dash=allow_dash)
+
+    def convert(self, value, param, ctx):
+        value = super().convert(value, param, ctx)
+        if not (self.allow_dash and value == "-") and not Path(value).parent.is_dir():
+            self.fail(f"cannot write {value}: the folder {Path(value).parent} does not exist", param, ctx)
+        return value
 
 
 def plot_option(command):
@@ -30,8 +40,7 @@ def plot_option(command):
     return click.option(
         "--plot",
         "plot_path",
-        type=click.Path(dir_okay=False),
-        callback=output_file,
+        type=OutputFile(),
         help="Draw figures into FILE (.png, .svg or .pdf; several cases: FILE-1.png, … or PDF pages).",
     )(command)
 

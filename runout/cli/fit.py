@@ -10,7 +10,7 @@ import yaml
 
 from ..cases import fit_points
 from ..physics.spiral import LogSpiral
-from .files import OutputError, output_file
+from .files import OutputError, OutputFile
 from .output import Writer, output_options, print_table, resolve_format
 
 
@@ -113,8 +113,7 @@ def _case_text(name, kind, points, mu, spiral, record) -> str:
 )
 @click.option(
     "--emit-case",
-    type=click.Path(dir_okay=False, writable=True),
-    callback=output_file,
+    type=OutputFile(),
     help="Write a runnable case file here.",
 )
 @click.option("--mu", type=click.FloatRange(min=0.0), help="Friction coefficient for --emit-case.")

@@ -9,7 +9,7 @@ import click
 
 from ..api import SimulationError
 from ..probabilistic import QUANTILES, QUANTITIES, StudyError, monte_carlo
-from .files import check_plot_path, plot_option, save_plots
+from .files import OutputError, OutputFile, check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases, where
 from .output import Writer, output_options, print_table, progress, resolve_format
 from .output import _csv_cell as csv_cell
@@ -83,7 +83,7 @@ def write_samples(path: Path, study) -> None:
 @click.option(
     "--samples-csv",
     "samples_path",
-    type=click.Path(dir_okay=False),
+    type=OutputFile(),
     help="Write every sample to FILE.csv (several cases: FILE-1.csv, …).",
 )
 @plot_option
@@ -118,17 +118,22 @@ def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_
         writer.write(flat_record(record) if output_format == "csv" else record)
         studies.append(study)
     writer.close()
-    _write_files(studies, beyond, samples_path, plot_path)
+    _write_files(studies, beyond, samples_path, plot_path, errors)
     raise SystemExit(errors.exit_status)
 
 
-def _write_files(studies, beyond, samples_path, plot_path) -> None:
+def _write_files(studies, beyond, samples_path, plot_path, errors) -> None:
+    """The samples and the figures; a file that cannot be written is one error line."""
     from ..plots import numbered
 
     if samples_path:
-        for index, study in enumerate(studies):
-            path = numbered(Path(samples_path), index, len(studies))
-            write_samples(path, study)
+        for number, study in enumerate(studies, start=1):
+            path = numbered(Path(samples_path), number, len(studies))
+            try:
+                write_samples(path, study)
+            except OSError as error:
+                errors.report(OutputError(path, error))
+                continue
             click.echo(f"wrote {path}", err=True)
     if plot_path and studies:
         from ..plots import exceedance_figure

@@ -14,7 +14,7 @@ import click
 
 from ..api import SimulationError
 from ..plots import numbered
-from .files import OutputError, output_file
+from .files import OutputError, OutputFile
 from .inputs import Errors, numbered_cases
 from .output import say
 
@@ -25,8 +25,7 @@ from .output import say
     "--csv",
     "csv_path",
     required=True,
-    type=click.Path(dir_okay=False, allow_dash=True),
-    callback=output_file,
+    type=OutputFile(allow_dash=True),
     help="Write the ground line to FILE ('-': standard output; several cases: FILE-1.csv, …).",
 )
 @click.pass_obj

@@ -9,7 +9,7 @@ import click
 from ..api import SimulationError, simulate_iter
 from ..physics.curvature import Settings
 from ..results import template
-from .files import check_plot_path, draw_histories, output_file, plot_option, write_series_files
+from .files import OutputFile, check_plot_path, draw_histories, plot_option, write_series_files
 from .inputs import Errors, numbered_cases
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 
@@ -68,15 +68,13 @@ def regime_path(record: dict) -> str:
 @click.option(
     "--series",
     "series_path",
-    type=click.Path(dir_okay=False),
-    callback=output_file,
+    type=OutputFile(),
     help="Write the time history to FILE.csv (t, s, x, z, slope_deg, v, a_t, N_over_W; several cases: FILE-1.csv, …).",
 )
 @click.option(
     "--geojson",
     "geojson_path",
-    type=click.Path(dir_okay=False),
-    callback=output_file,
+    type=OutputFile(),
     help="Write each dem case's run on the map to FILE (GeoJSON: path, motion with v and N/W, release, stop,"
     " take-offs and landings; several cases: FILE-1.geojson, …). Other cases are skipped.",
 )
