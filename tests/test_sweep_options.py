@@ -1,5 +1,7 @@
 """sweep-mu's options, as a newcomer tries them (issue 15, item 10)."""
 
+import csv
+import io
 import json
 from pathlib import Path
 
@@ -55,3 +57,42 @@ def test_friction_angles_are_reported_as_given():
     rows = json.loads(sweep(EXAMPLE2, "--phi-deg-min", "10", "--phi-deg-max", "30", "--steps", "3", "--format",
                             "json").stdout)  # fmt: skip
     assert [row["phi_deg"] for row in rows] == [10.0, 20.0, 30.0]
+
+
+# --- runout sweep: a value that fails keeps its row -----------------------------------------
+
+
+def sweep_rows(*arguments):
+    result = CliRunner().invoke(main, ["sweep", *arguments, "--format", "csv"])
+    return result, list(csv.DictReader(io.StringIO(result.stdout)))
+
+
+def test_a_value_the_case_cannot_take_is_a_row_that_says_so_and_its_error_names_it():
+    result, rows = sweep_rows(EXAMPLE2, "--param", "track.spiral.k", "--values", "0.1,1e9,0.3")
+    assert result.exit_code == 1
+    assert [(row["value"], row["motion"]) for row in rows] == [("0.1", "runs out"), ("1000000000.0", "error"),
+                                                               ("0.3", "runs out")]  # fmt: skip
+    assert rows[1]["error"].startswith("track.spiral: the radius of curvature at the release is inf m; allowed")
+    assert rows[1]["L"] == "" and rows[1]["name"] == "Example 2 — frictional log-spiral"
+    assert rows[0]["error"] == rows[2]["error"] == ""
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"error: {EXAMPLE2}: document 1: track.spiral: the radius of curvature")
+    assert line.endswith("(track.spiral.k = 1e+09)")
+
+
+def test_a_value_the_engine_refuses_is_a_row_too():
+    voellmy = str(CASES / "voellmy-rock-avalanche.yaml")
+    result, rows = sweep_rows(voellmy, "--param", "friction.mu", "--values", "0.1,0.2", "--method", "exact")
+    assert result.exit_code == 1
+    assert [row["motion"] for row in rows] == ["error", "error"]
+    assert "--method exact needs Coulomb friction" in rows[0]["error"]
+    assert [
+        line.endswith(f"(friction.mu = {value})") for value, line in zip(("0.1", "0.2"), result.stderr.splitlines())
+    ] == [True, True]
+
+
+def test_the_table_shows_the_value_that_failed():
+    result = CliRunner().invoke(main, ["sweep", EXAMPLE2, "--param", "track.spiral.k", "--values", "0.1,1e9",
+                                       "--format", "table"])  # fmt: skip
+    (row,) = [line for line in result.stdout.splitlines() if "1e+09" in line]
+    assert row.split()[-1] == "—" and "error" in row.split()

@@ -232,7 +232,9 @@ def test_sweep_reports_a_value_the_case_cannot_take_and_keeps_the_others():
     result = invoke("sweep", "cases/voellmy-rock-avalanche.yaml", "--param", "friction.thickness", "--values", "-1,5",
                     "--format", "jsonl")  # fmt: skip
     assert result.exit_code == 1
-    assert len(result.stdout.splitlines()) == 1
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [(row["value"], row["motion"]) for row in rows] == [(-1.0, "error"), (5.0, "runs out")]
+    assert rows[0]["error"].startswith("friction.thickness: -1 is out of range")
     assert "friction.thickness: -1 is out of range" in result.stderr
 
 

@@ -48,9 +48,16 @@ ROW_KEYS = ("name", "motion", "released", "reached_foot", "unbounded", "law", "H
 
 
 def sweep_row(param: str, value: float, result) -> dict:
-    """One row: the parameter's value and what the run gives."""
+    """One row: the parameter's value and what the run gives (``error`` empty)."""
     record = result.values()
-    return {"param": param, "value": value, **{key: record[key] for key in ROW_KEYS + ("peak_amplification", "method")}}
+    row = {"param": param, "value": value, **{key: record[key] for key in ROW_KEYS + ("peak_amplification", "method")}}
+    return {**row, "error": None}
+
+
+def error_row(param: str, value: float, name: str, method: str, reason: str) -> dict:
+    """The row of a value that failed: motion ``error``, no results, ``error`` the reason."""
+    row = dict.fromkeys(("param", "value", *ROW_KEYS, "peak_amplification", "method", "error"))
+    return {**row, "param": param, "value": value, "name": name, "motion": "error", "method": method, "error": reason}
 
 
 def _check_key(item, param: str, value: float) -> None:
@@ -64,13 +71,25 @@ def _check_key(item, param: str, value: float) -> None:
             raise click.BadParameter(f"{error.key}: {error.message}", param_hint="--param") from None
 
 
-def _cases(item, param, values, errors):
-    """The case at each value; a value the case cannot take is reported and skipped."""
-    for value in values:
+def _rows(item, param, values, method, tol, failures, errors, advance):
+    """The row of each value, in order; a value the case cannot take, or the engine cannot
+    compute, is a row that says so and one error line naming the value."""
+    cases, refused = [], {}
+    for index, value in enumerate(map(float, values)):
         try:
-            yield float(value), with_value(item, param, float(value))
-        except CaseError as error:  # it names the key and the value
-            errors.report(error)
+            cases.append((index, with_value(item, param, value)))
+        except CaseError as error:
+            refused[index] = error
+    results = simulate_iter((case for _, case in cases), method, tol, failures)  # in order, batch by batch
+    for index, value in enumerate(map(float, values)):
+        outcome = refused[index] if index in refused else next(results)
+        advance()
+        if isinstance(outcome, (CaseError, SimulationError)):
+            errors.report(outcome, f"{param} = {value:g}")
+            reason = f"{outcome.key}: {outcome.message}" if isinstance(outcome, CaseError) else str(outcome.reason)
+            yield error_row(param, value, item.name, method, reason)
+        else:
+            yield sweep_row(param, value, outcome)
 
 
 @click.command(name="sweep")
@@ -104,14 +123,9 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
         _check_key(item, param, float(values[0]))
         rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
-            valid = list(_cases(item, param, values, errors))
-            for (value, _), result in zip(valid, simulate_iter((c for _, c in valid), method, tol, failures)):
-                advance()
-                if isinstance(result, SimulationError):
-                    errors.report(result, f"{param} = {value:g}")
-                    continue
-                rows.append(sweep_row(param, value, result))
-                writer.write(rows[-1])
+            for row in _rows(item, param, values, method, tol, failures, errors, advance):
+                rows.append(row)
+                writer.write(row)
         if plot_path:
             from ..plots import parameter_figure
 
