@@ -10,13 +10,16 @@ it always does), ξ = e^p over :data:`XI_RANGE`. Every target of a call is brack
 grid of p, run as one lockstep batch; each sign change of a target's misfit between two
 nodes is a lane, and the lanes are solved together by the Illinois method, each round one
 lockstep batch. A target with several sign changes has several solutions, all returned; one
-without any is refused with the range the grid reaches.
+without any is refused with the range the grid reaches. A sign change that is a jump of the
+stop (on a profile the block turns back on a counter-slope or runs on, with a small change of
+µ) is no solution: its bracket closes on the jump, which is reported with both sides.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,6 +30,7 @@ from .results import Result, json_ready
 
 #: What can be observed, and its unit.
 KINDS = {"stop_x": "m", "past_foot": "m", "runout": "m", "travel_angle_deg": "°"}
+SYMBOLS = {"mu": "µ", "xi": "ξ"}
 #: Intervals of the grid of p on which every target is bracketed.
 GRID_INTERVALS = 48
 #: How near the grid's last node comes to the end of µ's range, as a fraction of it: the run-out
@@ -37,10 +41,39 @@ XI_RANGE = (10.0, 1e6)
 #: Relative residual the iterations aim at; the most a solution may keep (SPEC: 1e-6).
 AIM, REQUIRED = 1e-9, 1e-6
 ITERATIONS = 100
+#: A bracket of p (rad of the friction angle; of ln ξ) this narrow that still misses the target
+#: by more than REQUIRED brackets a jump of the stop: a continuous run-out would have to change by
+#: a thousandth of itself over a millionth of a degree of φ.
+JUMP_WIDTH = 1e-9
 
 
 class BackAnalysisError(ValueError):
     """A target that no value of the parameter fits, or one the iterations could not meet."""
+
+
+class StopJump(BackAnalysisError):
+    """A sign change of a target's misfit that is a jump of the stop, not a solution: between
+    ``low`` and ``high`` (values of the parameter, a bracket of :data:`JUMP_WIDTH`) the run goes
+    from ``before`` to ``after`` (:class:`~.results.Result`), passing the target. ``fits``: how
+    many values do fit the target."""
+
+    def __init__(self, target, parameter: str, low: float, high: float, before, after, fits: int):
+        self.target, self.parameter, self.low, self.high = target, parameter, low, high
+        self.before, self.after, self.fits = before, after, fits
+        super().__init__(self._message())
+
+    def _message(self) -> str:
+        symbol, kind, unit = SYMBOLS[self.parameter], self.target.kind, self.target.unit
+        sides = [observed(kind, run) for run in (self.before, self.after)]
+        stops = [run.stop[0] if run.stop is not None else math.inf for run in (self.before, self.after)]
+        turns = [run.reversals for run in (self.before, self.after)]
+        reversals = f", reversals {turns[0]} and {turns[1]}" if turns[0] != turns[1] else ""
+        low, high = _distinct(self.low, self.high)
+        return (
+            f"{self.target}: the stop jumps with {symbol}: from {symbol} = {low} to {high},"
+            f" {kind} goes from {sides[0]:.6g} to {sides[1]:.6g} {unit} (stop x {stops[0]:.6g} and {stops[1]:.6g} m"
+            f"{reversals}) and no value in between gives {self.target.value:g} {unit}"
+        )
 
 
 @dataclass(frozen=True)
@@ -170,15 +203,33 @@ def _tolerance(kind: str, goal: float, relative: float) -> float:
     return relative * abs(goal) if kind == "travel_angle_deg" else 0.5 * relative
 
 
-def illinois(evaluate, low, high, f_low, f_high, tolerance, iterations: int = ITERATIONS):
+def _distinct(low: float, high: float) -> tuple[str, str]:
+    """Both numbers with as many digits as tell them apart (at least 7)."""
+    for digits in range(7, 18):
+        if f"{low:.{digits}g}" != f"{high:.{digits}g}":
+            break
+    return f"{low:.{digits}g}", f"{high:.{digits}g}"
+
+
+class Roots(NamedTuple):
+    """What :func:`illinois` found per lane: the best point, the value there, and the final bracket."""
+
+    points: np.ndarray
+    values: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+
+
+def illinois(evaluate, low, high, f_low, f_high, tolerance, iterations: int = ITERATIONS, width: float = 0.0):
     """Roots of many functions at once, each bracketed by a sign change on ``[low, high]``.
 
     ``evaluate(points, lanes)`` returns the values at ``points`` of the functions ``lanes``
     (indices), computed together: it is called once a round. The Illinois method: the secant
     through the bracket's ends, with the value at the end kept twice in a row halved (so that
     neither end sticks), and a bisection when a bracket did not halve in two rounds. A lane
-    ends when its value is within ``tolerance`` or its bracket is a few floats wide.
-    Returns the best point of each lane and the value there.
+    ends when its value is within ``tolerance``, or its bracket is a few floats wide or no
+    wider than ``width`` (a function that jumps there is not iterated down to the floats).
+    Returns :class:`Roots`: the best point of each lane, the value there and the last bracket.
 
     References
     ----------
@@ -192,7 +243,7 @@ def illinois(evaluate, low, high, f_low, f_high, tolerance, iterations: int = IT
     replaced = np.zeros(a.size, dtype=int)  # the end the last round replaced: −1 low, +1 high
     stalled, halving_width = np.zeros(a.size, dtype=int), b - a
     for _ in range(iterations):
-        narrow = b - a <= 4.0 * np.spacing(np.maximum(np.abs(a), np.abs(b)))
+        narrow = b - a <= np.maximum(4.0 * np.spacing(np.maximum(np.abs(a), np.abs(b))), width)
         lanes = np.flatnonzero((np.abs(best_f) > tolerance) & ~narrow)
         if lanes.size == 0:
             break
@@ -211,7 +262,7 @@ def illinois(evaluate, low, high, f_low, f_high, tolerance, iterations: int = IT
         halved = b[lanes] - a[lanes] <= 0.5 * halving_width[lanes]
         stalled[lanes] = np.where(halved, 0, stalled[lanes] + 1)
         halving_width[lanes] = np.where(halved, b[lanes] - a[lanes], halving_width[lanes])
-    return best, best_f
+    return Roots(best, best_f, a, b)
 
 
 @dataclass(frozen=True)
@@ -233,6 +284,11 @@ class _Goal:
 
     def misfit(self, result: Result) -> float:
         return _misfit(self.target.kind, _quantity(self.target.kind, result), self.quantity)
+
+    def meets(self, result: Result) -> bool:
+        """Whether the run is within :data:`REQUIRED` of the target (no motion, no angle: not)."""
+        residual = observed(self.target.kind, result) - self.target.value
+        return bool(abs(residual) <= REQUIRED * abs(self.quantity))
 
     @property
     def tolerance(self) -> float:
@@ -283,34 +339,55 @@ def back_analyse(
         results = _runs(case, search, points, method, tol)
         return [lanes[lane][0].misfit(result) for lane, result in zip(which, results)]
 
-    points, _ = illinois(
+    roots = illinois(
         evaluate,
         [nodes[i] for _, i, _ in lanes],
         [nodes[j] for _, _, j in lanes],
         [goal.misfits[i] for goal, i, _ in lanes],
         [goal.misfits[j] for goal, _, j in lanes],
         np.array([goal.tolerance for goal, _, _ in lanes]),
+        width=JUMP_WIDTH,
     )
-    solved = list(zip((goal for goal, _, _ in lanes), _runs(case, search, points, method, tol)))
+    results = _runs(case, search, roots.points, method, tol)
+    missed = [lane for lane, ((goal, _, _), result) in enumerate(zip(lanes, results)) if not goal.meets(result)]
+    ends = _runs(case, search, [*roots.low[missed], *roots.high[missed]], method, tol) if missed else []
+    sides = _pairs(missed, ends)  # the runs either side of each bracket that missed its target
     answers = []
     for goal in goals:
-        results = [result for owner, result in solved if owner is goal]
-        answers.extend(_fits(goal, results, search) if results else [goal.unreachable(search, runs)])
+        mine = [lane for lane, (owner, _, _) in enumerate(lanes) if owner is goal]
+        if not mine:
+            answers.append(goal.unreachable(search, runs))
+            continue
+        fits = sum(lane not in sides for lane in mine)
+        for lane in mine:
+            answers.append(_answer(goal, search, results[lane], fits, roots, lane, sides.get(lane)))
     if errors == "raise":
         for answer in answers:
+            if isinstance(answer, StopJump) and answer.fits:
+                continue  # the target has its fits; errors="return" lists the jumps among them
             if isinstance(answer, BackAnalysisError):
                 raise answer
+        answers = [answer for answer in answers if not isinstance(answer, StopJump)]
     return answers
 
 
-def _fits(goal: _Goal, results, parameter: Parameter) -> list:
-    """The solutions of one target, each a :class:`Fit` or, if it missed the target, an error."""
-    target, fits = goal.target, []
-    for result in results:
+def _pairs(lanes, runs) -> dict:
+    """``{lane: (run at the bracket's low end, run at its high end)}``; ``runs`` all lows, then all highs."""
+    return {lane: (runs[index], runs[index + len(lanes)]) for index, lane in enumerate(lanes)}
+
+
+def _answer(goal: _Goal, parameter: Parameter, result, fits: int, roots: Roots, lane: int, sides) -> object:
+    """One sign change of a target: a :class:`Fit`, a :class:`StopJump` where its bracket closed on
+    a jump, or an error where the iterations stopped short of either."""
+    target = goal.target
+    if sides is None:
         residual = observed(target.kind, result) - target.value
-        value = getattr(result.case.problem.friction, parameter.name)
-        if not abs(residual) <= REQUIRED * abs(goal.quantity):  # nan too: no motion, no angle
-            fits.append(BackAnalysisError(f"{target}: the iterations stopped {residual:.3g} {target.unit} off it"))
-        else:
-            fits.append(Fit(parameter.name, value, target, residual, len(results), result))
-    return fits
+        return Fit(
+            parameter.name, getattr(result.case.problem.friction, parameter.name), target, residual, fits, result
+        )
+    low, high = roots.low[lane], roots.high[lane]
+    if high - low <= JUMP_WIDTH * (1.0 + 1e-9):
+        values = [float(v) for v in parameter.value(np.array([low, high]))]
+        return StopJump(target, parameter.name, *values, *sides, fits)
+    residual = observed(target.kind, result) - target.value
+    return BackAnalysisError(f"{target}: the iterations stopped {residual:.3g} {target.unit} off it")

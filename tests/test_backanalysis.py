@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -162,6 +163,77 @@ def test_every_value_that_fits_a_response_with_a_hump_is_found(monkeypatch):
     assert_allclose([fit.value for fit in fits], [math.pi / 36, 5 * math.pi / 36], rtol=1e-9)
 
 
+def jumping(kind, result):
+    """A response that jumps at µ = 0.3, as a profile's stop does where the block turns back or not:
+    30° + 10° sin(6µ) below, 20° more above."""
+    mu = result.case.problem.friction.mu
+    return 30.0 + 10.0 * math.sin(6.0 * mu) + (20.0 if mu > 0.3 else 0.0)
+
+
+def test_a_target_in_a_jump_of_the_stop_is_reported_as_a_jump_with_its_interval_and_both_sides(monkeypatch):
+    """45°: two values fit (6µ = 7π/6, 11π/6), and the jump from 39.7° to 59.7° at µ = 0.3 passes it."""
+    monkeypatch.setattr(backanalysis, "_quantity", jumping)
+    monkeypatch.setattr(backanalysis, "observed", jumping)
+    answers = back_analyse(bundled("example2-frictional-spiral.yaml"), [Target("travel_angle_deg", 45.0)],
+                           errors="return")  # fmt: skip
+    jump, *fits = answers  # in increasing order of µ
+    assert isinstance(jump, backanalysis.StopJump)
+    assert [fit.solutions for fit in fits] == [2, 2]  # the rows there are
+    assert_allclose([fit.value for fit in fits], [7 * math.pi / 36, 11 * math.pi / 36], rtol=1e-9)
+    assert jump.low < 0.3 < jump.high and jump.high - jump.low < 1e-8
+    assert jump.fits == 2
+    assert_allclose(
+        [jumping("", jump.before), jumping("", jump.after)],
+        [30 + 10 * math.sin(1.8), 50 + 10 * math.sin(1.8)],
+        rtol=1e-7,
+    )
+    assert re.fullmatch(
+        r"travel_angle_deg 45 °: the stop jumps with µ: from µ = 0\.29999\d+ to 0\.3000\d+, travel_angle_deg goes"
+        r" from 39\.7385 to 59\.7385 ° \(stop x 356\.091 and 356\.091 m\) and no value in between gives 45 °",
+        str(jump),
+    )
+    assert back_analyse(bundled("example2-frictional-spiral.yaml"), [Target("travel_angle_deg", 45.0)]) == fits
+
+
+def test_a_target_only_a_jump_passes_is_an_error_naming_the_jump(monkeypatch):
+    def monotone(kind, result):
+        mu = result.case.problem.friction.mu
+        return 30.0 + 10.0 * mu + (20.0 if mu > 0.3 else 0.0)
+
+    monkeypatch.setattr(backanalysis, "_quantity", monotone)
+    monkeypatch.setattr(backanalysis, "observed", monotone)
+    (jump,) = back_analyse(
+        bundled("example2-frictional-spiral.yaml"), [Target("travel_angle_deg", 40.0)], errors="return"
+    )
+    assert isinstance(jump, backanalysis.StopJump) and jump.fits == 0
+    with pytest.raises(
+        backanalysis.StopJump,
+        match=r"the stop jumps with µ: from µ = 0\.29+\d* to 0\.3\d*, travel_angle_deg goes from 33 to 53",
+    ):
+        back_analyse(bundled("example2-frictional-spiral.yaml"), [Target("travel_angle_deg", 40.0)])
+
+
+def crest_profile():
+    """A concave slope into a hollow and a crest 17 m above it: µ up to 0.28 takes the block over the
+    crest and down the far side, from 0.29 it stops on the crest (what cases/profile-counter-slope.yaml
+    does at µ 0.06 to 0.07, L 2.5 km or 1.3 km, as it turns back on the counter-slope or not, in
+    four times the time)."""
+    points = []
+    for x in range(0, 820, 20):
+        z = 200.0 * math.exp(-x / 120.0) + 25.0 * math.exp(-(((x - 450.0) / 60.0) ** 2)) - 0.05 * max(0.0, x - 450.0)
+        points.append([float(x), round(z, 3)])
+    document = {"name": "crest", "track": {"profile": {"points": points, "smoothing": 0}}, "release": {"x": 0.0}}
+    return runout.case_from_dict({**document, "friction": {"mu": 0.2}})
+
+
+def test_on_a_profile_a_target_in_the_jump_of_the_stop_is_that_jump():
+    (jump,) = back_analyse(crest_profile(), [Target("runout", 500.0)], tol=1e-4, errors="return")  # tol: 4x faster
+    assert isinstance(jump, backanalysis.StopJump)
+    assert 0.28 < jump.low < jump.high < 0.29 and jump.high - jump.low < 1e-8
+    assert jump.before.L > 560.0 and jump.after.L < 480.0  # over the crest and down, or stopped on it
+    assert str(jump).startswith("runout 500 m: the stop jumps with µ: from µ = 0.28")
+
+
 # --- the lockstep root finder --------------------------------------------------------------
 
 
@@ -174,7 +246,7 @@ def test_illinois_solves_many_lanes_together_in_few_rounds():
         return points**3 - wanted[lanes]
 
     low, high = np.zeros(15), np.full(15, 2.0)
-    roots, values = illinois(evaluate, low, high, -wanted, 8.0 - wanted, np.full(15, 1e-14))
+    roots, values, _, _ = illinois(evaluate, low, high, -wanted, 8.0 - wanted, np.full(15, 1e-14))
     assert_allclose(roots, np.cbrt(wanted), rtol=1e-13)
     assert np.all(np.abs(values) <= 1e-14)
     # bisection would take log2(2 / 5e-15) = 48.5 rounds (|f'| >= 3 · 0.79² near the roots)
@@ -182,8 +254,21 @@ def test_illinois_solves_many_lanes_together_in_few_rounds():
 
 
 def test_illinois_closes_in_on_a_jump_that_changes_sign():
-    roots, _ = illinois(lambda points, lanes: np.where(points < 0.3, -1.0, 1.0), [0.0], [1.0], [-1.0], [1.0], 0.0)
-    assert_allclose(roots, [0.3], atol=1e-15)
+    roots = illinois(lambda points, lanes: np.where(points < 0.3, -1.0, 1.0), [0.0], [1.0], [-1.0], [1.0], 0.0)
+    assert_allclose(roots.points, [0.3], atol=1e-15)
+    assert roots.low[0] < 0.3 <= roots.high[0] and roots.high[0] - roots.low[0] <= 1e-15
+
+
+def test_illinois_stops_a_lane_whose_bracket_is_narrower_than_the_width_given():
+    rounds = []
+
+    def step(points, lanes):
+        rounds.append(1)
+        return np.where(points < 0.3, -1.0, 1.0)
+
+    roots = illinois(step, [0.0], [1.0], [-1.0], [1.0], 0.0, width=1e-9)
+    assert roots.low[0] < 0.3 <= roots.high[0] and roots.high[0] - roots.low[0] <= 1e-9
+    assert len(rounds) <= 40  # bisection from 1 to 1e-9 takes 30 rounds; to the floats, 60
 
 
 # --- the command line ------------------------------------------------------------------------
@@ -245,4 +330,33 @@ def test_command_notes_several_values(monkeypatch):
     assert len(result.stdout.splitlines()) == 3  # a header and two rows
     assert result.stderr.startswith(
         f"note: {CASES / 'example2-frictional-spiral.yaml'}: document 1: 2 values of mu fit travel_angle_deg 35 °: "
+    )
+
+
+def test_command_fits_count_the_rows_and_a_jump_is_a_note_where_other_values_fit(monkeypatch):
+    monkeypatch.setattr(backanalysis, "_quantity", jumping)
+    monkeypatch.setattr(backanalysis, "observed", jumping)
+    result = run(str(CASES / "example2-frictional-spiral.yaml"), "--travel-angle-deg", "45", "--format", "jsonl")
+    assert result.exit_code == 0
+    records = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [record["solutions"] for record in records] == [2, 2]
+    jump, several = result.stderr.splitlines()
+    where = f"note: {CASES / 'example2-frictional-spiral.yaml'}: document 1: "
+    assert jump.startswith(f"{where}travel_angle_deg 45 °: the stop jumps with µ: from µ = 0.29999")
+    assert several.startswith(f"{where}2 values of mu fit")
+
+
+def test_command_a_target_only_a_jump_passes_is_an_error(monkeypatch):
+    def monotone(kind, result):
+        mu = result.case.problem.friction.mu
+        return 30.0 + 10.0 * mu + (20.0 if mu > 0.3 else 0.0)
+
+    monkeypatch.setattr(backanalysis, "_quantity", monotone)
+    monkeypatch.setattr(backanalysis, "observed", monotone)
+    case = str(CASES / "example2-frictional-spiral.yaml")
+    result = run(case, "--travel-angle-deg", "40,32", "--format", "csv")
+    assert result.exit_code == 1
+    assert len(result.stdout.splitlines()) == 2  # the header and 32°
+    assert result.stderr.startswith(
+        f"error: {case}: document 1: travel_angle_deg 40 °: the stop jumps with µ: from µ = 0.2999"
     )

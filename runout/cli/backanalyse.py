@@ -8,9 +8,9 @@ import math
 import click
 
 from ..api import SimulationError
-from ..backanalysis import BackAnalysisError, Target, back_analyse
+from ..backanalysis import BackAnalysisError, Fit, StopJump, Target, back_analyse
 from .inputs import Errors, valid_cases, where
-from .output import Writer, output_options, print_table, resolve_format
+from .output import Writer, output_options, print_table, resolve_format, say
 from .simulate import method_options
 from .sweep import numbers
 
@@ -94,7 +94,10 @@ def back_analyse_command(
     Give one target option; comma-separated values give one row each. The other friction
     values of the case are held. A target no value can reach is an error that gives the
     range the parameter reaches (exit status 1; the other rows are still computed). Where
-    several values fit one target, each is a row and a note says so on standard error.
+    several values fit one target, each is a row and a note says so on standard error. Where
+    the stop jumps past a target as the value changes a little (on a profile the block turns
+    back or runs on), that is said with the interval and the stops on either side: a note
+    if other values fit the target, else an error.
     """
     given = (stop_x, past_foot, runout_length, travel_angle_deg)
     wanted = targets(dict(zip(TARGET_OPTIONS, given)))
@@ -113,11 +116,14 @@ def back_analyse_command(
             continue
         previous = None
         for answer in answers:
+            if isinstance(answer, StopJump) and answer.fits:  # the target has its rows: this is a note
+                say(f"note: {where(item)}: {answer}")
+                continue
             if isinstance(answer, BackAnalysisError):
                 errors.report(f"{where(item)}: {answer}")
                 continue
             if answer.solutions > 1 and answer.target is not previous:
-                note_several(item, [fit for fit in answers if getattr(fit, "target", None) is answer.target])
+                note_several(item, [fit for fit in answers if isinstance(fit, Fit) and fit.target is answer.target])
             previous = answer.target
             record = answer.values()
             writer.write(table_row(record) if output_format == "table" else record)
