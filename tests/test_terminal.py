@@ -157,3 +157,24 @@ def test_standard_input_on_a_terminal_says_what_it_waits_for():
     typed = b"track: {plane: {slope_deg: 35, height: 100}}\nfriction: {mu: 0.4}\n\x04"
     shown = in_terminal(["simulate", "-", "--format", "jsonl"], streams=("stdin", "stderr"), typed=typed)
     assert "reading cases from standard input; end with Ctrl-D" in shown
+
+
+@pytest.mark.parametrize("output_format, first", [("csv", "name,source,"), ("jsonl", '{"name": ')])
+def test_rows_written_to_the_terminal_start_on_a_line_of_their_own_not_on_the_progress_bar(tmp_path, output_format,
+                                                                                           first):  # fmt: skip
+    """Standard output and standard error on one terminal: the bar is cleared before the first row."""
+    cases = many_planes(tmp_path / "two.yaml", 2)
+    shown = in_terminal(["simulate", str(cases), "--format", output_format], streams=("stdout", "stderr"))
+    pieces = [piece for line in shown.split("\n") for piece in line.split("\r")]  # what each redraw writes
+    rows = [piece for piece in pieces if first in piece]  # the CSV header, or the two JSON lines
+    assert len(rows) == {"csv": 1, "jsonl": 2}[output_format]
+    assert all(row.startswith(first) for row in rows), rows
+    assert not any("left" in piece and first in piece for piece in pieces)
+
+
+def test_sweep_rows_on_the_terminal_start_on_a_line_of_their_own():
+    arguments = ["sweep", EXAMPLE2, "--param", "friction.mu", "--values", "0.2,0.3", "--format", "csv"]
+    shown = in_terminal(arguments, streams=("stdout", "stderr"))
+    pieces = [piece for line in shown.split("\n") for piece in line.split("\r")]
+    (header,) = [piece for piece in pieces if "param,value," in piece]
+    assert header.startswith("param,value,name,motion,")

@@ -87,6 +87,8 @@ class Writer:
         self._csv = None
 
     def write(self, record: dict) -> None:
+        if self.format in ("jsonl", "csv"):
+            clear_bar_for_rows()
         if self.format == "jsonl":
             click.echo(json.dumps(json_ready(record), ensure_ascii=False))
         elif self.format == "csv":
@@ -228,6 +230,13 @@ def print_table(title: str, columns, records, wide: bool = False) -> None:
 
 #: The progress bar on screen, if any: messages go above it rather than through it.
 _shown_bar = []
+
+
+def clear_bar_for_rows() -> None:
+    """Before rows go to a terminal that shows a progress bar: the bar is cleared for good (the
+    rows coming show the progress), so that no row is written onto the bar's line."""
+    if _shown_bar and sys.stdout.isatty():
+        _shown_bar[-1].stop()  # transient: the bar's lines are erased
 
 
 def say(message: str) -> None:
