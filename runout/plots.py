@@ -83,7 +83,7 @@ def history_figure(name: str, result: Runout, history: History):
 
     acceleration.plot(history.t, history.a_t, color="C3", label="tangential acceleration")
     acceleration.axhline(0.0, color="0.7", linewidth=0.8)
-    jerk = ", jerk at the foot" if result.reached_foot else ""
+    jerk = ", jerk at the foot" if _jumps_at_foot(result, history) else ""
     acceleration.set(xlabel="time t [s]", ylabel="acceleration a_t [m/s²]", title=f"Acceleration{jerk} (Fig. 5-3)")
 
     normal.plot(history.t, history.N_over_W, color="C2", label="N / W")
@@ -104,25 +104,65 @@ def history_figure(name: str, result: Runout, history: History):
     return figure
 
 
-def _ground(result: Runout, history: History):
-    """The ground to draw as (x, z) arrays, and the survey points (None for an analytic track)."""
-    track = result.problem.track
+def _jumps_at_foot(result: Runout, history: History) -> bool:
+    """Whether the acceleration jumps at the foot (the "jerk" of §5): a curvature or slope that
+    changes there at once, as from a spiral or a plane onto the flat; a fitted ground line is
+    smooth through it. The history has a row either side of the foot at the same time."""
+    if not result.reached_foot:
+        return False
+    at_foot = history.a_t[history.t == result.t_foot]
+    scale = max(float(np.abs(history.a_t).max(initial=0.0)), 1e-300)
+    return at_foot.size >= 2 and float(np.ptp(at_foot)) > 1e-9 * scale
+
+
+def _ground(track, foot, x_low: float, x_high: float):
+    """The ground to draw as (x, z) arrays, at least from ``x_low`` to ``x_high``, and the survey
+    points (None for an analytic track, whose ground beyond ``foot`` is the flat)."""
     ground = getattr(track, "ground", None)
-    x_release, x_foot = result.release[0], result.foot[0]
     if ground is None:
         x, z = track.position(np.linspace(0.0, track.length, 400))
-        x_end = max(float(history.x.max()), x_foot) + 0.1 * max(x_foot - x_release, 1e-9)
-        return np.append(x, x_end), np.append(z, result.foot[1]), None
+        x_end = max(x_high, foot[0]) + 0.1 * max(foot[0] - float(x[0]), 1e-9)
+        return np.append(x, x_end), np.append(z, foot[1]), None
     x, z = ground.position(np.linspace(0.0, ground.length, 2000))
     span = float(ground.x[-1] - ground.x[0])
-    low, high = min(float(history.x.min()), x[0]) - 0.02 * span, max(float(history.x.max()), x[-1]) + 0.02 * span
+    low, high = min(x_low, x[0]) - 0.02 * span, max(x_high, x[-1]) + 0.02 * span
     return np.concatenate(([low], x, [high])), np.concatenate(([z[0]], z, [z[-1]])), (ground.x, ground.z)
+
+
+def draw_ground(axes, track, foot, x_low: float, x_high: float, origin=(0.0, 0.0)):
+    """The ground line (a profile's as read, with its survey points) on ``axes``, drawn relative to
+    ``origin``; returns the line's (x, z) in the track's frame."""
+    ground_x, ground_z, survey = _ground(track, foot, x_low, x_high)
+    axes.plot(ground_x - origin[0], ground_z - origin[1], color="0.25", linewidth=2.0,
+              label="ground (fitted line)" if survey else "track")  # fmt: skip
+    if survey is not None:
+        axes.plot(survey[0] - origin[0], survey[1] - origin[1], "o", color="0.45", markersize=3.5,
+                  label="survey points")  # fmt: skip
+    return ground_x, ground_z
+
+
+#: Vertical exaggerations a profile panel is drawn at: round numbers (1, 1.25, 1.5, 2, … 8) times powers of ten.
+EXAGGERATIONS = tuple(m * 10.0**k for k in range(-3, 4) for m in (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0))
+
+
+def exaggerate(axes, title: str) -> float:
+    """Draw ``axes`` (x and z in metres, its x shared) at the largest vertical exaggeration of
+    :data:`EXAGGERATIONS` that shows all its data, and say it in the title; returns it."""
+    axes.figure.draw_without_rendering()  # the axes' box, as laid out
+    box = axes.get_window_extent()
+    (x0, x1), (z0, z1) = axes.get_xlim(), axes.get_ylim()
+    fits = (box.height / (z1 - z0)) / (box.width / (x1 - x0))
+    factor = max([value for value in EXAGGERATIONS if value <= fits * (1.0 - 1e-9)], default=EXAGGERATIONS[0])
+    axes.set_aspect(factor, adjustable="datalim")  # the heights' limits widen to it
+    axes.set_title(f"{title}, vertical exaggeration {factor:g}×")
+    return factor
 
 
 def _profile(axes, result: Runout, history: History) -> None:
     """The ground with release, foot, stop, flights, turns, regime change, energy line and Heim's line.
 
-    Horizontal distance from the release and height above the foot, whatever the track's frame.
+    Horizontal distance from the release and height above the foot, whatever the track's frame,
+    at true scale.
     """
     mu = result.problem.friction.mu
     x0, z0 = result.release[0], result.foot[1]
@@ -130,12 +170,8 @@ def _profile(axes, result: Runout, history: History) -> None:
     def shifted(x, z):
         return np.asarray(x, dtype=float) - x0, np.asarray(z, dtype=float) - z0
 
-    ground_x, ground_z, survey = _ground(result, history)
-    axes.plot(
-        *shifted(ground_x, ground_z), color="0.25", linewidth=2.0, label="ground (fitted line)" if survey else "track"
-    )
-    if survey is not None:
-        axes.plot(*shifted(*survey), "o", color="0.45", markersize=3.5, label="survey points")
+    span = (float(history.x.min()), float(history.x.max()))
+    ground_x, _ = draw_ground(axes, result.problem.track, result.foot, *span, origin=(x0, z0))
     if result.released:
         axes.plot(*shifted(history.x, history.z), color="C0", linewidth=4.0, alpha=0.45, label="path of the block")
     for index, flight in enumerate(result.flights):
@@ -170,7 +206,7 @@ def _profile(axes, result: Runout, history: History) -> None:
         axes.plot([0.0, reach], [drop, drop - mu * reach], color="C2", linestyle=":",
                   label=f"Heim's line atan(µ) = {math.degrees(math.atan(mu)):.3g}°")  # fmt: skip
     axes.set(xlabel="horizontal distance from the release [m]", ylabel="height above the foot [m]",
-             title="Slope profile")  # fmt: skip
+             title="Slope profile, true scale (no vertical exaggeration)")  # fmt: skip
     axes.set_aspect("equal", adjustable="datalim")
     axes.grid(True, alpha=0.3)
     axes.legend(loc="upper right", fontsize=8)
@@ -304,17 +340,17 @@ def exceedance_figure(study, beyond=()) -> object:
     chance.set_yscale("log")  # the small probabilities of a long run-out are the ones that matter
     chance.set(ylabel="P(stop beyond x) [-]", ylim=(0.5 / samples, 1.5),
                title=f"{study.case.name}: {samples} samples ({sampling}, seed {study.seed}){note}")  # fmt: skip
-    s = np.linspace(0.0, track.length, 400)
-    x_track, z_track = track.position(s)
-    ground.plot(np.append(x_track, x[-1]), np.append(z_track, z_foot), color="0.25", linewidth=2.0, label="track")
+    draw_ground(ground, track, (x_foot, z_foot), float(x[0]), float(x[-1]))
     shown = np.isfinite(stops)
     ground.plot(stops[shown][:2000], study.outcomes["stop_z"][shown][:2000], "|", color="C0", alpha=0.3,
                 markersize=12, label="stops (first 2,000 samples)")  # fmt: skip
-    ground.plot([x_release], [float(z_track[0])], "^", color="C3", markersize=9, label="release", zorder=3)
+    z_release = float(track.position(0.0)[1])
+    ground.plot([x_release], [z_release], "^", color="C3", markersize=9, label="release", zorder=3)
     ground.plot([x_foot], [z_foot], "s", color="0.3", markersize=8, label="foot (β = 0)", zorder=3)
     for axes in (chance, ground):
         axes.axvline(x_foot, color="0.5", linestyle=":", linewidth=1.0, label="foot" if axes is chance else None)
         axes.grid(True, alpha=0.3)
         axes.legend(loc="upper right", fontsize=8)
-    ground.set(xlabel="x [m]", ylabel="z [m]", title="Slope profile")
+    ground.set(xlabel="x [m]", ylabel="z [m]")
+    exaggerate(ground, "Slope profile")
     return figure

@@ -46,7 +46,7 @@ def test_the_release_at_top_sweep_shows_the_peak_normal_force(release_at_top_row
 
 
 def profile_labels(figure):
-    (axes,) = [axes for axes in figure.axes if axes.get_title() == "Slope profile"]
+    (axes,) = [axes for axes in figure.axes if axes.get_title().startswith("Slope profile")]
     return [line.get_label() for line in axes.lines]
 
 

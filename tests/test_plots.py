@@ -175,5 +175,5 @@ def test_held_block_has_a_profile_only(tmp_path):
     slope = spiral_slope(200.0, 0.3, 20.0, 0.5)
     result, history = time_history(slope)
     figure = history_figure("held", result, history)
-    assert [axes.get_title() for axes in figure.axes] == ["Slope profile"]
+    assert [axes.get_title() for axes in figure.axes] == ["Slope profile, true scale (no vertical exaggeration)"]
     assert math.isclose(history.N_over_W[0], math.cos(math.radians(20.0)))

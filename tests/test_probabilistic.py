@@ -378,7 +378,7 @@ def test_command_plots_the_exceedance_over_the_profile(uncertain_plane, tmp_path
     study = monte_carlo(runout.read_cases(uncertain_plane)[0], 100, seed=0)
     for x, probability in curve[::50]:
         assert probability == study.exceedance(x)[0]
-    assert [axes.get_title() for axes in figure.axes][1] == "Slope profile"
+    assert [axes.get_title() for axes in figure.axes][1].startswith("Slope profile, vertical exaggeration ")
 
 
 def test_commands_import_neither_scipy_nor_matplotlib_without_a_plot(uncertain_plane):
