@@ -12,6 +12,7 @@ from ..cases import CaseError
 from ..results import template
 from .files import check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases
+from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 from .sweep import even, numbers
@@ -89,6 +90,7 @@ def _rows(item, param, values, method, tol, failures, errors, advance):
             reason = f"{outcome.key}: {outcome.message}" if isinstance(outcome, CaseError) else str(outcome.reason)
             yield error_row(param, value, item.name, method, reason)
         else:
+            say_notes(outcome, f"{param} = {value:g}")
             yield sweep_row(param, value, outcome)
 
 

@@ -11,6 +11,7 @@ from ..api import SimulationError
 from ..probabilistic import QUANTILES, QUANTITIES, StudyError, monte_carlo
 from .files import OutputError, OutputFile, check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases, where
+from .notes import say_study_notes
 from .output import Writer, output_options, print_table, progress, resolve_format
 from .output import _csv_cell as csv_cell
 from .simulate import method_options
@@ -114,6 +115,7 @@ def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_
         except SimulationError as error:
             errors.report(error)
             continue
+        say_study_notes(study)
         record = study.values(beyond)
         writer.write(flat_record(record) if output_format == "csv" else record)
         studies.append(study)

@@ -11,6 +11,7 @@ from ..physics.curvature import Settings
 from ..results import template
 from .files import OutputFile, check_plot_path, draw_histories, plot_option, write_series_files
 from .inputs import Errors, numbered_cases
+from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
@@ -111,6 +112,7 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
             if isinstance(item, SimulationError):
                 errors.report(item)
                 continue
+            say_notes(item)
             record = item.values()
             if output_format == "table":
                 record["regime_path"] = regime_path(record)

@@ -11,6 +11,7 @@ from ..api import SimulationError, simulate_iter, with_friction_coefficient
 from ..results import template
 from .files import check_plot_path, plot_option, save_numbered_plots
 from .inputs import Errors, numbered_cases
+from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 
@@ -149,6 +150,7 @@ def _sweep(case, values, angles, method: str, tol: float, failures: str, errors)
             if isinstance(result, SimulationError):
                 errors.report(result, f"µ = {values[index]:g}")
                 continue
+            say_notes(result, f"µ = {values[index]:g}")
             rows.append(result.sweep_values())
             if angles is not None:  # the angle as given, not atan(tan(φ)) to rounding
                 rows[-1]["phi_deg"] = float(angles[index])
