@@ -210,3 +210,11 @@ def test_a_syntax_error_costs_only_its_own_document(tmp_path):
         f"error: {path}: document 2: malformed YAML: mapping values are not allowed in this context"
         " (line 5, column 8)\n"
     )
+
+
+@pytest.mark.parametrize("given, shown", [("1:40", "'1:40'"), ("40%", "'40%'"), ('"0,4"', "'0,4'")])
+def test_a_value_that_is_no_number_is_quoted_as_given(tmp_path, given, shown):
+    result, _, path = simulate(
+        tmp_path, f"track: {{plane: {{slope_deg: 30, height: 10}}}}\nfriction: {{mu: {given}}}\n"
+    )
+    assert result.stderr == f"error: {path}: document 1: friction.mu: must be a number, got {shown}\n"

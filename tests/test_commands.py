@@ -159,7 +159,7 @@ def test_sweep_csv_and_table():
 @pytest.mark.parametrize(
     "args,message",
     [
-        (["--mu", "0.1,abc"], "expected comma-separated numbers"),
+        (["--mu", "0.1,abc"], "'abc' is not a number (in '0.1,abc')"),
         (["--mu", "0.1", "--phi-deg", "10"], "give the friction values one way"),
         (["--mu", "-0.1"], "must be finite and >= 0"),
         (["--mu-min", "0.5", "--mu-max", "0.1"], "need 0 <= --mu-min <= --mu-max"),

@@ -96,3 +96,15 @@ def test_the_table_shows_the_value_that_failed():
                                        "--format", "table"])  # fmt: skip
     (row,) = [line for line in result.stdout.splitlines() if "1e+09" in line]
     assert row.split()[-1] == "—" and "error" in row.split()
+
+
+@pytest.mark.parametrize(
+    "command, option, text, bad",
+    [("sweep-mu", "--mu", "0.1,40%", "40%"), ("sweep-mu", "--phi-deg", "10,1:40", "1:40"),
+     ("sweep", "--values", "0.1,,0.3", "")],
+)  # fmt: skip
+def test_a_list_of_numbers_quotes_the_piece_that_is_not_one(command, option, text, bad):
+    extra = ["--param", "friction.mu"] if command == "sweep" else []
+    result = CliRunner().invoke(main, [command, EXAMPLE2, *extra, option, text])
+    assert result.exit_code == 2
+    assert f"{bad!r} is not a number (in {text!r}): give comma-separated numbers" in result.stderr

@@ -37,10 +37,14 @@ def even(low: float, high: float, steps: int) -> list[float]:
 
 
 def numbers(text: str, option: str) -> list[float]:
-    try:
-        values = [float(part) for part in text.split(",")]
-    except ValueError:
-        raise click.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=option) from None
+    """The comma-separated numbers of ``text``; a piece that is none is a usage error quoting it."""
+    values = []
+    for part in text.split(","):
+        try:
+            values.append(float(part))
+        except ValueError:
+            message = f"{part.strip()!r} is not a number (in {text!r}): give comma-separated numbers, e.g. 0.1,0.2"
+            raise click.BadParameter(message, param_hint=option) from None
     return values
 
 
