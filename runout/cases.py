@@ -405,7 +405,7 @@ def _profile_points(spec: dict, source: str):
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
-        raise _Invalid(f"{where}.csv", f"cannot read {path}: {getattr(error, 'strerror', None) or error}") from None
+        raise _Invalid(f"{where}.csv", f"cannot read {path}: {_unreadable(error)}") from None
     return _csv_columns(text, f"{where}.csv", path)
 
 
@@ -802,6 +802,13 @@ def iter_cases(path: str, defaults: dict | None = None) -> Iterator[Case | CaseE
             yield _case(document, source, index, stem if count == 1 and failure is None else f"{stem}#{index}")
     if failure is not None:
         yield CaseError(source, len(documents) + 1, None, f"malformed YAML: {failure}")
+
+
+def _unreadable(error: OSError | UnicodeDecodeError) -> str:
+    """Why a CSV file cannot be read, in the user's words rather than the codec's."""
+    if isinstance(error, UnicodeDecodeError):
+        return "not a text file (expected UTF-8 text, columns x and z)"
+    return error.strerror or str(error)
 
 
 def _text(path: str) -> str:

@@ -218,3 +218,14 @@ def test_a_value_that_is_no_number_is_quoted_as_given(tmp_path, given, shown):
         tmp_path, f"track: {{plane: {{slope_deg: 30, height: 10}}}}\nfriction: {{mu: {given}}}\n"
     )
     assert result.stderr == f"error: {path}: document 1: friction.mu: must be a number, got {shown}\n"
+
+
+def test_a_binary_profile_csv_says_it_is_not_text_not_what_the_codec_says(tmp_path):
+    (tmp_path / "ground.csv").write_bytes(b"x,z\n0,100\n\xff\xfe\x00\x01,3\n")
+    text = "track: {profile: {csv: ground.csv}}\nrelease: {x: 0}\nfriction: {mu: 0.3}\n"
+    result, _, path = simulate(tmp_path, text)
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {path}: document 1: track.profile.csv: cannot read {tmp_path / 'ground.csv'}: not a text file"
+        " (expected UTF-8 text, columns x and z)\n"
+    )
