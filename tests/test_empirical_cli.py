@@ -157,3 +157,18 @@ def test_readme_example(monkeypatch, capsys):
         "[('all', 654.0), ('obstructed', 468.2), ('deflected', 475.7), ('unobstructed', 829.0)]",
         "21.2",
     ]
+
+
+@pytest.mark.parametrize("volume", ["1e30", "0.001"])
+def test_a_volume_far_outside_the_data_is_computed_with_a_note(volume):
+    result = CliRunner().invoke(main, ["empirical", "--volume", volume, "--format", "json"])
+    assert result.exit_code == 0
+    assert json.loads(result.stdout)[0]["volume"] == float(volume)
+    assert result.stderr == (
+        f"note: V = {float(volume):g} m³ lies far outside the volumes the relations were fitted to (landslides of"
+        " about 1 to 1e+11 m³): their H/L there extrapolates the regression lines\n"
+    )
+
+
+def test_a_volume_inside_the_data_has_no_note():
+    assert CliRunner().invoke(main, ["empirical", "--volume", "1e6", "--format", "json"]).stderr == ""

@@ -10,7 +10,7 @@ import click
 from ..api import SimulationError, simulate_iter
 from ..empirical import alpha_beta as alpha_beta_runout
 from ..empirical import empirical_runout
-from ..physics.empirical import MOVEMENTS
+from ..physics.empirical import DATA_VOLUMES, MOVEMENTS, outside_data
 from .files import check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases
 from .output import Writer, output_options, print_table, resolve_format
@@ -103,6 +103,13 @@ def empirical(options, case, volume, movement, output_format, method, tol, plot_
     """
     check_plot_path(plot_path)
     output_format = resolve_format(output_format)
+    if outside_data(volume):
+        low, high = DATA_VOLUMES
+        click.echo(
+            f"note: V = {volume:g} m³ lies far outside the volumes the relations were fitted to (landslides of about"
+            f" {low:g} to {high:g} m³): their H/L there extrapolates the regression lines",
+            err=True,
+        )
     errors = Errors()
     comparisons = []
     if case is None:

@@ -32,6 +32,10 @@ import numpy as np
 
 #: Types of movement of Corominas (1996), by their command-line names.
 MOVEMENTS = ("rockfall", "slide", "debris-flow", "earthflow")
+#: Volumes of landslides [m³] the relations can speak for, widely taken: below, a boulder; above,
+#: more than any landslide known on land (the largest, such as Seymareh, are a few times 1e10 m³).
+#: The sources at hand do not give the range of their data; this one is the program's.
+DATA_VOLUMES = (1.0, 1e11)
 
 
 @dataclass(frozen=True)
@@ -88,6 +92,12 @@ def check_volume(volume):
     if not np.all(np.isfinite(values) & (values > 0.0)):
         raise ValueError(f"volume must be a positive number of cubic metres, got {volume!r}")
     return values
+
+
+def outside_data(volume: float) -> bool:
+    """Whether ``volume`` [m³] lies outside :data:`DATA_VOLUMES`, where H/L extrapolates the regressions."""
+    low, high = DATA_VOLUMES
+    return not low <= float(check_volume(volume)) <= high
 
 
 def volume_relations(movement: str = "all") -> tuple[VolumeRelation, ...]:
