@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: run test lint format bench bytecode clean
+.PHONY: run test lint format bench bytecode readme clean
 
 $(STAMP): pyproject.toml Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ lint: $(STAMP)
 format: $(STAMP)
 	$(BIN)/ruff format runout tests bench
 	$(BIN)/ruff check --fix runout tests bench
+
+# the README's example outputs written again from what the program prints (make test checks them)
+readme: $(STAMP)
+	$(BIN)/python tests/readme_examples.py --update
 
 bench: bytecode
 	$(BIN)/python bench/run.py
