@@ -210,3 +210,22 @@ def test_a_syntax_error_costs_only_its_own_document(tmp_path):
         f"error: {path}: document 2: malformed YAML: mapping values are not allowed in this context"
         " (line 5, column 8)\n"
     )
+
+
+@pytest.mark.parametrize("given, shown", [("1:40", "'1:40'"), ("40%", "'40%'"), ('"0,4"', "'0,4'")])
+def test_a_value_that_is_no_number_is_quoted_as_given(tmp_path, given, shown):
+    result, _, path = simulate(
+        tmp_path, f"track: {{plane: {{slope_deg: 30, height: 10}}}}\nfriction: {{mu: {given}}}\n"
+    )
+    assert result.stderr == f"error: {path}: document 1: friction.mu: must be a number, got {shown}\n"
+
+
+def test_a_binary_profile_csv_says_it_is_not_text_not_what_the_codec_says(tmp_path):
+    (tmp_path / "ground.csv").write_bytes(b"x,z\n0,100\n\xff\xfe\x00\x01,3\n")
+    text = "track: {profile: {csv: ground.csv}}\nrelease: {x: 0}\nfriction: {mu: 0.3}\n"
+    result, _, path = simulate(tmp_path, text)
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {path}: document 1: track.profile.csv: cannot read {tmp_path / 'ground.csv'}: not a text file"
+        " (expected UTF-8 text, columns x and z)\n"
+    )

@@ -9,8 +9,9 @@ import click
 from ..api import SimulationError, simulate_iter
 from ..physics.curvature import Settings
 from ..results import template
-from .files import check_plot_path, draw_histories, output_file, plot_option, write_series_files
+from .files import OutputFile, check_plot_path, draw_histories, plot_option, write_series_files
 from .inputs import Errors, numbered_cases
+from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
@@ -91,15 +92,13 @@ def regime_path(record: dict) -> str:
 @click.option(
     "--series",
     "series_path",
-    type=click.Path(dir_okay=False),
-    callback=output_file,
+    type=OutputFile(),
     help="Write the time history to FILE.csv (t, s, x, z, slope_deg, v, a_t, N_over_W; several cases: FILE-1.csv, …).",
 )
 @click.option(
     "--geojson",
     "geojson_path",
-    type=click.Path(dir_okay=False),
-    callback=output_file,
+    type=OutputFile(),
     help="Write each dem case's run on the map to FILE (GeoJSON: path, motion with v and N/W, release, stop,"
     " take-offs and landings; several cases: FILE-1.geojson, …). Other cases are skipped.",
 )
@@ -136,6 +135,7 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
             if isinstance(item, SimulationError):
                 errors.report(item)
                 continue
+            say_notes(item)
             record = item.values()
             if output_format == "table":
                 record["regime_path"] = regime_path(record)

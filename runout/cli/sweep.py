@@ -11,6 +11,7 @@ from ..api import SimulationError, simulate_iter, with_friction_coefficient
 from ..results import template
 from .files import check_plot_path, plot_option, save_numbered_plots
 from .inputs import Errors, numbered_cases
+from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 
@@ -36,10 +37,14 @@ def even(low: float, high: float, steps: int) -> list[float]:
 
 
 def numbers(text: str, option: str) -> list[float]:
-    try:
-        values = [float(part) for part in text.split(",")]
-    except ValueError:
-        raise click.BadParameter(f"expected comma-separated numbers, got {text!r}", param_hint=option) from None
+    """The comma-separated numbers of ``text``; a piece that is none is a usage error quoting it."""
+    values = []
+    for part in text.split(","):
+        try:
+            values.append(float(part))
+        except ValueError:
+            message = f"{part.strip()!r} is not a number (in {text!r}): give comma-separated numbers, e.g. 0.1,0.2"
+            raise click.BadParameter(message, param_hint=option) from None
     return values
 
 
@@ -149,6 +154,7 @@ def _sweep(case, values, angles, method: str, tol: float, failures: str, errors)
             if isinstance(result, SimulationError):
                 errors.report(result, f"µ = {values[index]:g}")
                 continue
+            say_notes(result, f"µ = {values[index]:g}")
             rows.append(result.sweep_values())
             if angles is not None:  # the angle as given, not atan(tan(φ)) to rounding
                 rows[-1]["phi_deg"] = float(angles[index])
