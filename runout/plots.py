@@ -123,10 +123,20 @@ def _ground(track, foot, x_low: float, x_high: float):
         x, z = track.position(np.linspace(0.0, track.length, 400))
         x_end = max(x_high, foot[0]) + 0.1 * max(foot[0] - float(x[0]), 1e-9)
         return np.append(x, x_end), np.append(z, foot[1]), None
-    x, z = ground.position(np.linspace(0.0, ground.length, 2000))
+    x, z = ground.position(np.union1d(np.linspace(0.0, ground.length, 2000), ground.corners))
     span = float(ground.x[-1] - ground.x[0])
     low, high = min(x_low, x[0]) - 0.02 * span, max(x_high, x[-1]) + 0.02 * span
-    return np.concatenate(([low], x, [high])), np.concatenate(([z[0]], z, [z[-1]])), (ground.x, ground.z)
+    return np.concatenate(([low], x, [high])), np.concatenate(([z[0]], z, [z[-1]])), ground.survey
+
+
+def _ground_label(track) -> str:
+    """What the drawn ground line is: the track, or how the survey was read."""
+    ground = getattr(track, "ground", None)
+    if ground is None:
+        return "track"
+    if ground.reading == "smooth":
+        return "ground (smoothing spline)"
+    return "ground (planes fitted)" if ground.smoothing_rms > 0.0 else "ground (planes between the points)"
 
 
 def draw_ground(axes, track, foot, x_low: float, x_high: float, origin=(0.0, 0.0)):
@@ -134,7 +144,7 @@ def draw_ground(axes, track, foot, x_low: float, x_high: float, origin=(0.0, 0.0
     ``origin``; returns the line's (x, z) in the track's frame."""
     ground_x, ground_z, survey = _ground(track, foot, x_low, x_high)
     axes.plot(ground_x - origin[0], ground_z - origin[1], color="0.25", linewidth=2.0,
-              label="ground (fitted line)" if survey else "track")  # fmt: skip
+              label=_ground_label(track))  # fmt: skip
     if survey is not None:
         axes.plot(survey[0] - origin[0], survey[1] - origin[1], "o", color="0.45", markersize=3.5,
                   label="survey points")  # fmt: skip
@@ -186,7 +196,7 @@ def _profile(axes, result: Runout, history: History) -> None:
         axes.plot(*shifted(landing["x"], landing["z"]), "v", color="C1", label="landing" if label else None)
     turns = getattr(result, "turns", ())
     if turns:
-        axes.plot(*shifted(*np.transpose(turns)), "<", color="C5", markersize=7, label="turning points")
+        axes.plot(*shifted(*np.transpose(turns)[:2]), "<", color="C5", markersize=7, label="turning points")
     held = "release, held by friction" if not result.released else "release"
     axes.plot(*shifted(*result.release), "^", color="C3", markersize=9, label=held)
     axes.plot(*shifted(*result.foot), "s", color="0.3", markersize=8, label="foot (β = 0)")

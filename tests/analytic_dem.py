@@ -109,3 +109,7 @@ def exact_runout(mu: float, x0: float, x_end: float = 760.0, gravity: float = G)
     stop = brentq(speed_squared, x0 + 1.0, x_end, xtol=1e-12)
     peak = minimize_scalar(lambda x: -speed_squared(x), bounds=(x0, stop), method="bounded", options={"xatol": 1e-9})
     return stop, math.sqrt(-peak.fun)
+
+
+#: The analytic path from 20 m before x = 0 to x = 740 m, as [easting, northing] vertices.
+ENDS_FOR_TESTS = [list(map(float, path_point(x))) for x in (-20.0, 740.0)]

@@ -222,7 +222,8 @@ def crest_profile():
     for x in range(0, 820, 20):
         z = 200.0 * math.exp(-x / 120.0) + 25.0 * math.exp(-(((x - 450.0) / 60.0) ** 2)) - 0.05 * max(0.0, x - 450.0)
         points.append([float(x), round(z, 3)])
-    document = {"name": "crest", "track": {"profile": {"points": points, "smoothing": 0}}, "release": {"x": 0.0}}
+    profile = {"points": points, "reading": "smooth", "smoothing": 0}  # a smooth curve, sampled
+    document = {"name": "crest", "track": {"profile": profile}, "release": {"x": 0.0}}
     return runout.case_from_dict({**document, "friction": {"mu": 0.2}})
 
 

@@ -35,9 +35,9 @@ def test_a_run_far_past_the_end_of_the_survey_is_a_warning_beside_the_table(tmp_
                                     "friction": {"mu": 0.01}}))  # fmt: skip
     result = invoke("simulate", str(case), "--format", "table")
     assert result.exit_code == 0
-    assert "1.152e+04" in result.stdout  # L, 11.5 km, on a survey 2.5 km long
+    assert "1.153e+04" in result.stdout  # L, 11.5 km, on a survey 2.5 km long
     assert result.stderr == (
-        f"warning: {case}: document 1: the block stops 9.07 km beyond the end of the survey (x = 2500 m), on the level"
+        f"warning: {case}: document 1: the block stops 9.08 km beyond the end of the survey (x = 2500 m), on the level"
         " ground taken to go on there (ran_past_profile): the survey says nothing of that ground\n"
     )
 
@@ -46,7 +46,7 @@ def test_sweeps_say_which_value_runs_past_the_survey():
     result = invoke("sweep-mu", COUNTER_SLOPE, "--mu", "0.01,0.3", "--format", "jsonl")
     assert result.exit_code == 0
     (line,) = result.stderr.splitlines()
-    assert line.startswith(f"warning: {COUNTER_SLOPE}: document 1: the block stops 9.07 km beyond the end")
+    assert line.startswith(f"warning: {COUNTER_SLOPE}: document 1: the block stops 9.08 km beyond the end")
     assert line.endswith("(µ = 0.01)")
     result = invoke("sweep", COUNTER_SLOPE, "--param", "friction.mu", "--values", "0.3,0.02", "--format", "jsonl")
     (line,) = result.stderr.splitlines()

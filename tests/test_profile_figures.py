@@ -42,7 +42,7 @@ def test_the_exceedance_figure_draws_the_profile_as_read_and_the_stops_lie_on_it
 
     figure = exceedance_figure(study, [1500.0])
     ground = figure.axes[1]
-    x, z = drawn(ground, "ground (fitted line)")
+    x, z = drawn(ground, "ground (smoothing spline)")
     fitted = study.case.problem.track.ground
     inside = (x >= fitted.x[0]) & (x <= fitted.x[-1])
     assert_allclose(z[inside], fitted.height(x[inside]), atol=1e-9)

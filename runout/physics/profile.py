@@ -231,20 +231,28 @@ class SplineGround:
         """Ground height [m] at horizontal positions ``x``, horizontal beyond the ends."""
         return self.spline(np.clip(np.asarray(x, dtype=float), self.x[0], self.x[-1]))
 
-    def band_excursion(self, x=None, z=None) -> tuple[float, float]:
-        """How far [m] the fitted line leaves the ground it reads at most, and where (x [m]).
+    def band_excursion(self, x=None, z=None, allowed: float = 0.0, bends: bool = True) -> tuple[float, float, float]:
+        """Where the fitted line leaves the ground it reads the most for what is allowed there: its
+        distance [m] from it there, the distance allowed [m], and x [m].
 
         The ground is the line through the points ``(x, z)`` (the raster sampled finely, for a
         DEM path), by default the planes between the survey points, sampled 40 times between
-        each two: a sparse survey's quintic invents bumps and dips there.
+        each two. A curve bends away from the chord between two points by ``h² |z″| / 8``: that
+        much more (the larger second divided difference at either end, times 1.5) is allowed
+        between them on top of ``allowed`` (not with ``bends=False``). A sparse survey's quintic
+        invents bumps and dips beyond it, next to its breaks of slope, where the planes are straight.
         """
         x = self.x if x is None else np.asarray(x, dtype=float)
         z = self.z if z is None else np.asarray(z, dtype=float)
+        steps = np.diff(x)
+        second = np.abs(np.diff(np.diff(z) / steps) / (0.5 * (steps[:-1] + steps[1:])))
+        bend = np.maximum(np.concatenate((second[:1], second)), np.concatenate((second, second[-1:])))
         t = np.linspace(0.0, 1.0, 41)[:-1]
-        at = np.append((x[:-1, None] + np.diff(x)[:, None] * t).ravel(), x[-1])
+        at = (x[:-1, None] + steps[:, None] * t).ravel()
+        limit = (allowed + 1.5 * steps * steps * bend / 8.0 * bends)[:, None] * np.ones_like(t)
         distance = np.abs(self.height(at) - np.interp(at, x, z))
-        worst = int(np.argmax(distance))
-        return float(distance[worst]), float(at[worst])
+        worst = int(np.argmax(distance / limit.ravel()))
+        return float(distance[worst]), float(limit.ravel()[worst]), float(at[worst])
 
     def gradient(self, x):
         """``dz/dx`` of the fitted line at horizontal positions ``x`` within the survey."""

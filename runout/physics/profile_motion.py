@@ -331,14 +331,18 @@ def _before_phase(lane: Lane) -> None:
     """Until the block is on the survey and pressed onto it: beyond an end of the survey it runs
     out on the horizontal; where N < 0 (a smooth reading's crest) it flies. After ``MAX_BOUNCES``
     flights in a row without a ground phase the run ends as "bouncing"."""
-    for _ in range(MAX_BOUNCES):
+    flights = 0
+    while True:
         if _beyond_survey(lane):
             _flat_run_out(lane)
             return
         if not (lane.speed > 0.0 and _normal_over_weight(lane) < 0.0):
             return
+        if flights == MAX_BOUNCES:
+            lane.end = "bouncing"
+            return
         _fly(lane, float(lane.ground.slope(lane.s, lane.direction)))
-    lane.end = "bouncing"
+        flights += 1
 
 
 def _beyond_survey(lane: Lane) -> bool:

@@ -5,8 +5,8 @@
   of slope where the points show them, each plane a least-squares line).
 - ``smooth`` (:class:`~.profile.SplineGround`): a smoothing spline with RMS misfit σ. It
   must stay on the ground it reads: within :data:`BAND` (or :data:`BAND_SMOOTHINGS` σ) of
-  the planes between the points, or of the raster along a DEM path; a spline that leaves
-  them invents ground and is refused.
+  the planes between the points, or of the raster along a DEM path, beyond the bend the
+  points themselves show; a spline that leaves them invents ground and is refused.
 
 The default is chosen from the data (:func:`read_survey`): fewer than
 :data:`~.survey.DENSE_POINTS` points are a survey of planes; more, exact and mostly on
@@ -64,7 +64,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     if np.size(x) <= MOST_FITTED:
         fitted = planes(x, z, noise)
         plane_wise = np.size(x) >= PLANE_POINTS * (fitted.x.size - 1)
-        if plane_wise and spline.band_excursion(fitted.x, fitted.z)[0] > SHARP * noise:
+        if plane_wise and spline.band_excursion(fitted.x, fitted.z, SHARP * noise, bends=False)[0] > SHARP * noise:
             return fitted
     return checked(spline, band)
 
@@ -79,14 +79,15 @@ def planes(x, z, smoothing: float) -> PolylineGround:
 
 def checked(ground: SplineGround, band=None) -> SplineGround:
     """``ground``, if it stays within its allowed distance of the ground it reads; else :class:`ReadingError`."""
-    excursion, at = ground.band_excursion(*(band or (None, None)))
-    allowed = max(BAND, BAND_SMOOTHINGS * ground.smoothing)
+    base = max(BAND, BAND_SMOOTHINGS * ground.smoothing)
+    excursion, allowed, at = ground.band_excursion(*(band or (None, None)), base)
     if excursion <= allowed:
         return ground
     ground_read = "the survey" if band is None else "the raster along the path"
     remedy = "give more smoothing" if band is None else "sample more finely (spacing) or give more smoothing"
     raise ReadingError(
-        f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m (allowed {allowed:.3g} m:"
-        f" {BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m): a spline through these points"
-        f" invents ground between them; read them as planes (reading: polyline) or {remedy}"
+        f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m, where {allowed:.3g} m is"
+        f" allowed ({BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m, and the bend the"
+        f" points show there): a spline through these points invents ground between them; read them as planes"
+        f" (reading: polyline) or {remedy}"
     )

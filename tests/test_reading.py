@@ -1,0 +1,304 @@
+"""How a survey is read (issue 19): the default from the data, dense noisy data, the foot, the
+release direction, CSV columns, DEMs in whole metres and compound CRSs, the reach."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from planes_oracle import run_survey
+from sparse_surveys import BY_NAME, as_case
+
+import runout
+from runout.physics import profile_motion
+from runout.physics.survey import fit_planes
+
+CHUTE = BY_NAME["chute, lip and wall"]
+
+
+def profile_case(points, **profile):
+    keys = {key: profile.pop(key) for key in ("release", "friction", "restitution") if key in profile}
+    document = {"track": {"profile": {"points": np.asarray(points).tolist(), **profile}}, "friction": {"mu": 0.25}}
+    return runout.case_from_dict({**document, **keys})
+
+
+def dense(survey, spacing=1.0):
+    """The survey's planes sampled every ``spacing`` metres."""
+    points = np.array(survey["points"], dtype=float)
+    x = np.arange(points[0, 0], points[-1, 0] + spacing / 2, spacing)
+    return x, np.interp(x, points[:, 0], points[:, 1])
+
+
+# --- the default reading -------------------------------------------------------------------
+
+
+def test_dense_exact_points_on_planes_are_planes_and_on_a_curve_a_spline():
+    x, z = dense(CHUTE)
+    planes = profile_case(np.column_stack((x, z))).problem.track.ground
+    assert (planes.reading, planes.smoothing_rms) == ("polyline", 0.0)
+    x = np.linspace(0.0, 600.0, 301)
+    curve = profile_case(np.column_stack((x, 300.0 * np.exp(-x / 200.0)))).problem.track.ground
+    assert curve.reading == "smooth"
+    assert curve.smoothing < 1e-3
+
+
+def test_dense_noisy_points_on_a_curve_are_smoothed_at_their_noise_level_rounded_up():
+    case = runout.read_cases("cases/profile-counter-slope.yaml")[0]  # ±0.3 m of noise every 25 m
+    ground = case.problem.track.ground
+    assert ground.reading == "smooth"
+    assert ground.smoothing == 0.31  # the noise estimate 0.302, rounded up to two digits
+    assert_allclose(ground.smoothing_rms, 0.31, rtol=0.02)
+
+
+def test_planes_fitted_to_noisy_points_find_the_breaks_of_slope():
+    x, z = dense(CHUTE)
+    noisy = z + np.random.default_rng(0).normal(0.0, 0.3, x.size)
+    vertex_x, vertex_z = fit_planes(x, noisy, 0.3)
+    assert_allclose(vertex_x, [0.0, 200.0, 300.0, 780.0], atol=1.0)
+    assert_allclose(vertex_z, np.interp(vertex_x, x, z), atol=0.6)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_a_noisy_lidar_profile_of_planes_stops_where_the_planes_do(seed):
+    """1 m samples of the chute, lip and wall with 0.3 m of noise: read as the planes fitted to them,
+    the block takes off at the lip once and stops within a few metres of the sharp-corner answer
+    (measured: 0.1 to 5 m over these seeds; a spline through them flew up to four times and
+    stopped up to 90 m off)."""
+    x, z = dense(CHUTE)
+    noisy = z + np.random.default_rng(seed).normal(0.0, 0.3, x.size)
+    case = profile_case(np.column_stack((x, noisy)), release=CHUTE["release"], friction=CHUTE["friction"])
+    ground = case.problem.track.ground
+    assert ground.reading == "polyline"
+    assert 0.25 < ground.smoothing_rms < 0.45
+    result = runout.simulate(case)
+    assert result.stop[0] == pytest.approx(run_survey(CHUTE)["stop"]["x"], abs=6.0)
+    (flight,) = [flight for flight in result.flights if flight["landing"]["v_normal"] > 0.5]
+    assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=2.5)
+
+
+def test_a_smooth_reading_that_leaves_a_sparse_survey_is_refused():
+    with pytest.raises(runout.CaseError, match=r"the smooth reading leaves the survey by \d+(\.\d+)? m at x = "):
+        profile_case(CHUTE["points"], reading="smooth", smoothing=0)
+
+
+def test_a_smooth_curve_sampled_sparsely_may_be_read_smooth():
+    """The chord between two samples of a curve is not the ground: a spline bending away from it as
+    much as the samples' own second differences say is allowed."""
+    x = np.arange(0.0, 820.0, 20.0)
+    z = 200.0 * np.exp(-x / 120.0) + 25.0 * np.exp(-(((x - 450.0) / 60.0) ** 2))
+    ground = profile_case(np.column_stack((x, z)), reading="smooth", smoothing=0).problem.track.ground
+    assert ground.reading == "smooth"
+
+
+@pytest.mark.parametrize(
+    ("profile", "message"),
+    [
+        ({"reading": "planes"}, "track.profile.reading: must be polyline (planes between the survey points"),
+        ({"reading": "smooth", "smoothing": -1}, "track.profile.smoothing: -1 is out of range"),
+    ],
+)
+def test_bad_readings_say_what_is_allowed(profile, message):
+    with pytest.raises(runout.CaseError) as error:
+        profile_case(CHUTE["points"], **profile)
+    assert message in str(error.value)
+
+
+def test_polyline_with_smoothing_fits_planes_to_the_points():
+    ground = profile_case(CHUTE["points"], reading="polyline", smoothing=0.5).problem.track.ground
+    assert ground.reading == "polyline"
+    assert ground.x.size < len(CHUTE["points"])  # the chute's 0.1 m rounding is one plane
+    assert ground.smoothing_rms < 0.5
+
+
+# --- the foot ----------------------------------------------------------------------------------
+
+
+def test_the_foot_passes_level_points_inside_sub_metre_wiggles():
+    """A dip of 0.4 m on the slope is no foot; the 3 m counter-slope further down is."""
+    points = [[0, 200], [100, 130], [150, 95], [160, 95.4], [300, 20], [400, 10], [500, 13], [600, 0]]
+    case = profile_case(points)
+    assert case.problem.track.ground.x_at(case.problem.track.foot) == 400.0
+
+
+def test_a_level_run_out_is_the_foot_whatever_its_wiggles():
+    points = [[0, 200], [100, 130], [200, 60], [300, 0], [350, 0.4], [400, 0.1], [500, 0.3]]
+    case = profile_case(points)
+    assert case.problem.track.ground.x_at(case.problem.track.foot) == 300.0
+
+
+# --- the release -----------------------------------------------------------------------------
+
+
+def test_a_survey_typed_toe_first_is_refused_with_the_hint():
+    points = np.array(BY_NAME["valley with a counter-slope"]["points"])[:6]  # 40° down to x = 300 m
+    reversed_points = np.column_stack((points[-1, 0] - points[::-1, 0], points[::-1, 1]))
+    with pytest.raises(runout.CaseError) as error:
+        profile_case(reversed_points, release={"x": 0.0})
+    assert str(error.value) == (
+        "<dict>: release: the ground rises from the release in +x (slope -39.97° at x = 0 m), and x runs downhill"
+        " along a profile: is the profile given uphill-first? Reverse it from the top down, or release the block"
+        " where the ground falls"
+    )
+
+
+def test_a_release_held_on_rising_ground_is_no_release():
+    result = runout.simulate(profile_case([[0, 0], [100, 1], [200, 2]], friction={"mu": 0.5}))
+    assert result.motion == "no release"
+
+
+# --- CSV columns -------------------------------------------------------------------------------
+
+
+def test_a_gis_export_reads_the_distance_column_and_gives_the_x_z_result(tmp_path):
+    x, z = np.array(CHUTE["points"], dtype=float).T
+    azimuth = math.radians(35.0)
+    easting, northing = 600000.0 + x * math.sin(azimuth), 5100000.0 + x * math.cos(azimuth)
+    rows = "\n".join(f"{d:.6f},{e:.6f},{n:.6f},{h:.3f}" for d, e, n, h in zip(x, easting, northing, z))
+    (tmp_path / "export.csv").write_text("distance,x,y,z\n" + rows + "\n")
+    (tmp_path / "map.csv").write_text("x,y,z\n" + "\n".join(row.split(",", 1)[1] for row in rows.splitlines()))
+    (tmp_path / "plain.csv").write_text("x,z\n" + "\n".join(f"{a},{b}" for a, b in zip(x, z)))
+    results = {}
+    for name in ("export", "map", "plain"):
+        (tmp_path / f"{name}.yaml").write_text(json.dumps({"track": {"profile": {"csv": f"{name}.csv"}},
+                                                           "friction": CHUTE["friction"], "release": {"x": 0.0}}))  # fmt: skip
+        (case,) = runout.read_cases(str(tmp_path / f"{name}.yaml"))
+        results[name] = (runout.simulate(case), case.warnings)
+    plain = results["plain"][0].to_dict()
+    for name in ("export", "map"):
+        record = results[name][0].to_dict()
+        assert record["stop"]["x"] == pytest.approx(plain["stop"]["x"], abs=1e-3), name
+        assert record["L"] == pytest.approx(plain["L"], abs=1e-3), name
+    assert results["plain"][1] == ()
+    assert results["export"][1] == (
+        "track.profile.csv: read distance as the distance along the profile, z as the height (x and y: not used)",
+    )
+    assert results["map"][1] == (
+        "track.profile.csv: x and y read as map coordinates, projected onto the straight line through the points;"
+        " z as the height",
+    )
+
+
+def test_map_points_off_a_straight_line_are_refused(tmp_path):
+    (tmp_path / "bent.csv").write_text("x,y,z\n0,0,100\n100,0,80\n200,60,60\n300,150,40\n")
+    (tmp_path / "bent.yaml").write_text("track: {profile: {csv: bent.csv}}\nfriction: {mu: 0.3}\n")
+    with pytest.raises(runout.CaseError, match="the map points x, y do not lie on one straight line"):
+        runout.read_cases(str(tmp_path / "bent.yaml"))
+
+
+# --- the reach ---------------------------------------------------------------------------------
+
+
+def test_the_reach_of_a_block_that_climbs_a_counter_slope_and_slides_back_is_its_first_turn():
+    result = runout.simulate(runout.read_cases("cases/profile-counter-slope.yaml")[0])
+    record = result.to_dict()
+    assert result.reversals >= 1
+    assert record["reach"]["x"] == result.turns[0][0] > record["stop"]["x"]
+    assert record["reach"]["t"] == result.turns[0][2] < record["t_stop"]
+
+
+def test_on_an_analytic_track_the_reach_is_the_stop():
+    record = runout.simulate(runout.read_cases("cases/example2-frictional-spiral.yaml")[0]).to_dict()
+    assert record["reach"] == {**record["stop"], "t": record["t_stop"]}
+    unbounded = runout.simulate(runout.read_cases("cases/example1-frictionless-circle.yaml")[0]).to_dict()
+    assert unbounded["reach"] is None
+
+
+def test_probabilistic_says_how_likely_the_block_reaches_beyond_x_and_stops_there():
+    case = runout.case_from_dict({
+        "track": {"profile": {"csv": "profile-counter-slope.csv"}}, "release": {"x": 50.0},
+        "friction": {"mu": 0.3}, "uncertain": {"friction.mu": {"dist": "normal", "mean": 0.3, "sd": 0.02}},
+    }, source="cases/x.yaml")  # fmt: skip
+    study = runout.monte_carlo(case, 40, seed=1)
+    record = study.values(beyond=[1800.0])
+    (beyond,) = record["beyond"]
+    reach = np.array([result.reach[0] for result in study.results])
+    assert beyond["reach_probability"] == np.mean(reach > 1800.0) > beyond["probability"]
+    low, high = beyond["reach_ci95"]
+    assert low <= beyond["reach_probability"] <= high
+    assert record["stats"]["reach_x"]["p50"] == pytest.approx(np.median(reach))
+
+
+# --- a cap reached is a result -----------------------------------------------------------------
+
+
+def test_the_flights_cap_is_a_result_not_an_internal_error(monkeypatch):
+    """Released fast over a smooth crest, the block leaves it at once; with no flight allowed the
+    run ends as "bouncing", with no rest point, and its record is plain JSON."""
+    monkeypatch.setattr(profile_motion, "MAX_BOUNCES", 0)
+    theta = np.radians(np.arange(-20.0, 60.5, 0.5))
+    points = np.column_stack((100.0 * np.sin(theta), 100.0 * np.cos(theta)))
+    result = runout.simulate(profile_case(points, reading="smooth", release={"x": 0.0, "v0": 40.0}))
+    assert result.motion == "bouncing"
+    record = result.to_dict()
+    assert record["stop"] is None and record["L"] is None
+    assert json.loads(json.dumps(record)) == record
+
+
+# --- DEMs ----------------------------------------------------------------------------------------
+
+
+def _valley(easting, northing):
+    """A concave slope, a crest 30 m high at 520 m that throws a fast block, a counter-slope from 900 m."""
+    from analytic_dem import ACROSS, ALONG, START
+
+    e, n = easting - START[0], northing - START[1]
+    u, w = e * ALONG[0] + n * ALONG[1], e * ACROSS[0] + n * ACROSS[1]
+    crest = 30.0 * np.exp(-(((u - 520.0) / 70.0) ** 2))
+    return 100.0 + 300.0 * np.exp(-u / 200.0) + crest + 7.0 * np.logaddexp(0.0, (u - 900.0) / 70.0) + 1e-3 * w * w
+
+
+@pytest.fixture(scope="module")
+def whole_metres(tmp_path_factory):
+    pytest.importorskip("rasterio")
+    import rasterio
+    from analytic_dem import write_raster
+
+    folder = tmp_path_factory.mktemp("whole-metres")
+    rasters = {}
+    for cell in (10.0, 5.0):
+        floating = write_raster(folder / f"float-{cell:g}.tif", _valley, cell, along=(-60.0, 1500.0))
+        with rasterio.open(floating) as source:
+            heights, options = source.read(1), source.profile
+        with rasterio.open(folder / f"int16-{cell:g}.tif", "w", **{**options, "dtype": "int16"}) as target:
+            target.write(np.round(heights).astype("int16"), 1)
+        rasters[cell] = (floating, folder / f"int16-{cell:g}.tif")
+    return rasters
+
+
+@pytest.mark.parametrize("cell", [10.0, 5.0])
+@pytest.mark.parametrize("mu", [0.2, 0.3])
+def test_a_dem_in_whole_metres_gives_the_float_dems_motion(whole_metres, cell, mu):
+    """SRTM-like int16 heights: the quantisation's 1/√12 m is noise, and the default smoothing takes
+    it out (measured: stops within 0.6 %, peak N/W within 13 %, the same flights)."""
+    from analytic_dem import path_point
+
+    ends = [list(map(float, path_point(x))) for x in (0.0, 1400.0)]
+    runs = []
+    for raster in whole_metres[cell]:
+        dem = {"raster": str(raster), "points": ends}
+        case = runout.case_from_dict({"track": {"dem": dem}, "release": {"x": 5.0}, "friction": {"mu": mu}})
+        runs.append((case, runout.simulate(case)))
+    (floating, exact), (whole, rounded) = runs
+    assert whole.problem.track.ground.smoothing == 0.29  # 1/√12 m, rounded up
+    assert floating.problem.track.ground.smoothing < 0.01
+    assert rounded.motion == exact.motion
+    assert rounded.stop[0] == pytest.approx(exact.stop[0], rel=0.01)
+    assert rounded.peak_N_over_W == pytest.approx(exact.peak_N_over_W, rel=0.15)
+    flights = [[f for f in run.flights if f["landing"]["v_normal"] > 0.5] for run in (exact, rounded)]
+    assert len(flights[0]) == len(flights[1]) == (1 if mu == 0.2 else 0)
+
+
+def test_a_compound_crs_whose_horizontal_part_is_the_paths_is_accepted(tmp_path):
+    pytest.importorskip("rasterio")
+    from analytic_dem import ENDS_FOR_TESTS, bowl, write_raster
+
+    raster = write_raster(tmp_path / "compound.tif", bowl, 10.0, crs="EPSG:32632+5773")
+    path = tmp_path / "path.geojson"
+    path.write_text(json.dumps({
+        "type": "Feature", "crs": {"type": "name", "properties": {"name": "EPSG:32632"}},
+        "geometry": {"type": "LineString", "coordinates": ENDS_FOR_TESTS},
+    }))  # fmt: skip
+    case = runout.case_from_dict({"track": {"dem": {"raster": str(raster), "path": str(path)}},
+                                  "release": {"x": 20.0}, "friction": {"mu": 0.3}})  # fmt: skip
+    assert runout.simulate(case).motion in ("runs out", "stops on slope")
