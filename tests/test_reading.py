@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from planes_oracle import run_survey
-from sparse_surveys import BY_NAME, as_case
+from sparse_surveys import BY_NAME
 
 import runout
 from runout.physics import profile_motion
@@ -160,8 +160,8 @@ def test_a_gis_export_reads_the_distance_column_and_gives_the_x_z_result(tmp_pat
     (tmp_path / "plain.csv").write_text("x,z\n" + "\n".join(f"{a},{b}" for a, b in zip(x, z)))
     results = {}
     for name in ("export", "map", "plain"):
-        (tmp_path / f"{name}.yaml").write_text(json.dumps({"track": {"profile": {"csv": f"{name}.csv"}},
-                                                           "friction": CHUTE["friction"], "release": {"x": 0.0}}))  # fmt: skip
+        document = {"track": {"profile": {"csv": f"{name}.csv"}}, "friction": CHUTE["friction"], "release": {"x": 0.0}}
+        (tmp_path / f"{name}.yaml").write_text(json.dumps(document))
         (case,) = runout.read_cases(str(tmp_path / f"{name}.yaml"))
         results[name] = (runout.simulate(case), case.warnings)
     plain = results["plain"][0].to_dict()
