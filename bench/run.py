@@ -114,6 +114,8 @@ def main():
     sweep_benchmark()
     xi_sweep_benchmark()
     profile_benchmark()
+    survey_benchmark()
+    dem_benchmark()
     probabilistic_benchmark()
     back_analysis_benchmark()
     exact_sweep_benchmark()
@@ -216,6 +218,61 @@ def profile_benchmark(values=1000):
     print(f"runout.sweep_mu over {values} values of µ (0.2 … 0.6): {lockstep * 1e3:8.1f} ms (median of 3)")
     print(f"loop of scipy DOP853 rtol=1e-8 on the same line, both ways: {loop * 1e3:8.1f} ms (50 runs, scaled)")
     print(f"speed-up: {loop / lockstep:.1f}x (target: at least 10x); worst stop difference {worst:.2g} m")
+
+
+def survey_benchmark(values=1000):
+    """issue 19: the sparse surveys of tests/sparse_surveys.py read as planes, one run each against
+    the independent closed-form oracle (tests/planes_oracle.py), and a 1000-µ sweep on one of them."""
+    from planes_oracle import run_survey
+    from sparse_surveys import SURVEYS, as_case
+
+    print("\nSparse surveys read as planes (tests/sparse_surveys.py), one run, median of 9")
+    print(f"{'survey':36s} {'runout ms':>10s} {'oracle ms':>10s} {'corners':>8s} {'|Δstop| m':>10s}")
+    for survey in SURVEYS:
+        case = runout.case_from_dict(as_case(survey))
+        seconds = median_seconds(lambda case=case: runout.simulate(case), repeats=9)
+        oracle = median_seconds(lambda survey=survey: run_survey(survey), repeats=9)
+        stop = runout.simulate(case).stop[0] - run_survey(survey)["stop"]["x"]
+        corners = case.problem.track.ground.corners.size
+        print(f"{survey['name'][:36]:36s} {seconds * 1e3:10.1f} {oracle * 1e3:10.1f} {corners:8d} {abs(stop):10.1e}")
+    survey = next(survey for survey in SURVEYS if survey["name"] == "valley with a counter-slope")
+    case = runout.case_from_dict(as_case(survey))
+    mus = np.linspace(0.2, 0.5, values)
+    lockstep = median_seconds(lambda: runout.sweep_mu(case, mus), repeats=3)
+    sample = mus[:: values // 50]
+    start = time.perf_counter()
+    for mu in sample:
+        run_survey({**survey, "friction": {"mu": float(mu)}})
+    loop = (time.perf_counter() - start) * values / sample.size
+    print(f"runout.sweep_mu over {values} values of µ on the valley survey: {lockstep * 1e3:8.1f} ms (median of 3)")
+    print(f"loop of the oracle (closed forms plane by plane, Python): {loop * 1e3:8.1f} ms (50 runs, scaled)")
+    print(f"ratio: {loop / lockstep:.2f}x the oracle loop")
+
+
+def dem_benchmark():
+    """issue 19: the bundled DEM case read (raster sampled by cubic convolution, the reading chosen)
+    and run, at the cell size and at a quarter of it."""
+    print("\nThe DEM case (cases/dem-gully.yaml, 5 m cells), median of 5")
+    for spacing in (None, 1.25):
+
+        def read(spacing=spacing):
+            (case,) = runout.read_cases(str(CASES / "dem-gully.yaml"))
+            if spacing is None:
+                return case
+            from runout.cases import with_values
+
+            return with_values(case, {"track.dem.spacing": spacing})
+
+        def build(spacing=spacing):
+            runout.cases._ground.cache_clear()
+            return read(spacing)
+
+        building = median_seconds(build, repeats=5)
+        case = read()
+        running = median_seconds(lambda case=case: runout.simulate(case), repeats=5)
+        points = case.problem.track.ground.x.size
+        label = "cell size" if spacing is None else f"{spacing} m"
+        print(f"spacing {label:10s}: read {building * 1e3:7.1f} ms ({points} samples), run {running * 1e3:7.1f} ms")
 
 
 def probabilistic_benchmark(samples=10_000, scipy_runs=300):

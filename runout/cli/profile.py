@@ -34,7 +34,7 @@ def profile(options, case_file, csv_path):
     samples along its path (a profile case: x, z of its survey).
 
     x is the horizontal distance along the path from its first vertex [m], z the height of
-    the raster there (bilinear), easting and northing in the raster's CRS. A profile case
+    the raster there (cubic convolution), easting and northing in the raster's CRS. A profile case
     with `track: {profile: {csv: FILE}}` reads the file as it is. Exit status: 0 every case
     written, 1 some case invalid or without a ground line of points, 2 usage error.
     """
