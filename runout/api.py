@@ -101,7 +101,7 @@ def simulate(cases, method: str = "curvature", tol: float = Settings.tolerance, 
     :class:`SimulationError`, or with ``errors="return"`` stands in its result's place.
     """
     if isinstance(cases, Case):
-        return next(simulate_iter([cases], method, tol))
+        return next(simulate_iter([cases], method, tol, errors))
     return list(simulate_iter(cases, method, tol, errors))
 
 

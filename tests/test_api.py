@@ -123,3 +123,12 @@ def test_import_runout_imports_neither_scipy_nor_matplotlib():
     code = "import sys, runout; runout.simulate; print(sorted(m for m in ('scipy', 'matplotlib') if m in sys.modules))"
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert output.strip() == "[]"
+
+
+def test_simulate_returns_the_error_of_a_single_case_when_asked_to():
+    """The Voellmy spiral has no exact method: raised by default, returned with errors="return"."""
+    (case,) = runout.read_cases(str(ROOT / "cases" / "voellmy-rock-avalanche.yaml"))
+    with pytest.raises(runout.SimulationError, match="--method exact"):
+        runout.simulate(case, method="exact")
+    error = runout.simulate(case, method="exact", errors="return")
+    assert isinstance(error, runout.SimulationError) and "--method exact" in str(error)

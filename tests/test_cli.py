@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import click
 import pytest
 from click.testing import CliRunner
 from conftest import modules_imported_by
@@ -32,11 +33,13 @@ def example(name):
 
 
 def test_every_command_has_help():
-    for command in [[], *([name] for name in main.commands)]:
+    names = main.list_commands(click.Context(main))  # a lazy group: main.commands is empty until one is used
+    assert {"simulate", "sweep-mu", "sweep", "fit-spiral", "probabilistic", "back-analyse", "profile"} <= set(names)
+    for command in [[], *([name] for name in names)]:
         result = run(*command, "--help")
-        assert result.exit_code == 0
+        assert result.exit_code == 0, command
         assert "Usage:" in result.output
-        assert len(result.output.splitlines()) > 3
+        assert len(result.output.splitlines()) > 3, command
 
 
 def test_json_carries_every_contract_key():

@@ -33,8 +33,12 @@ def assert_matches_exact(slope, rtol):
 @pytest.mark.parametrize("mu", [0.0, 0.05, 0.3, 1.0])
 def test_default_settings_agree_with_first_integral_to_1e_6(k, release_deg, mu):
     slope = spiral_slope(200.0, k, release_deg, mu)
-    if not slope.released:
-        pytest.skip("held by friction")
+    if not slope.released:  # held by friction: both methods say the block stays at its release
+        for result in (simulate_curvature(slope)[0], simulate_exact(slope)):
+            assert (result.released, result.reached_foot, result.L, result.H, result.t_stop) == (False, False, 0, 0, 0)
+            assert result.stop == result.release
+        assert math.tan(math.radians(release_deg)) <= mu
+        return
     assert_matches_exact(slope, rtol=1e-6)
 
 
