@@ -4,7 +4,7 @@ Rasters of the surfaces of ``tests/analytic_dem.py`` at several cell sizes, the 
 the grid: a saddle (bilinear) and a bowl (quadratic, curved both ways), which cubic
 convolution reproduces exactly, and the bowl with waves of 3 m on it, which it does not.
 Samples every ½, 1 and 2 cells; the default reading (smooth, at the raster's noise) and
-planes between the samples (``smoothing: 0``). Prints the largest height error of the
+planes between the samples (``reading: polyline``). Prints the largest height error of the
 samples and the errors of the stop and of v_max against the first integral by quadrature
 (µ = 0.3, release at rest where the slope is 38.7°); for the waves, the height error at
 each cell size, third order.
@@ -34,11 +34,9 @@ def wavy(easting, northing):
     return bowl(easting, northing) + 3.0 * np.sin(e / 37.0) * np.cos(n / 53.0)
 
 
-def case_on(raster: Path, cell: float, spacing: float, smoothing=None):
+def case_on(raster: Path, cell: float, spacing: float, **reading):
     ends = [list(map(float, path_point(x))) for x in (-RELEASE, 740.0)]
-    dem = {"raster": str(raster), "points": ends, "spacing": spacing * cell}
-    if smoothing is not None:
-        dem["smoothing"] = smoothing
+    dem = {"raster": str(raster), "points": ends, "spacing": spacing * cell, **reading}
     return runout.case_from_dict({"track": {"dem": dem}, "release": {"x": RELEASE}, "friction": {"mu": MU}})
 
 
@@ -52,8 +50,8 @@ def main() -> None:
             for cell in CELLS:
                 raster = write_raster(Path(folder) / f"{name}-{cell}.tif", surface, cell)
                 for spacing in SPACINGS:
-                    for smoothing, reading in ((None, "default"), (0.0, "planes")):
-                        case = case_on(raster, cell, spacing, smoothing)
+                    for options, reading in (({}, "default"), ({"reading": "polyline"}, "planes")):
+                        case = case_on(raster, cell, spacing, **options)
                         ground = case.problem.track.ground
                         error = float(np.max(np.abs(ground.z - profile_height(ground.x - RELEASE))))
                         result = runout.simulate(case)
@@ -64,7 +62,7 @@ def main() -> None:
         print(f"{'waves':8s} {'cell m':>6s} {'max |Δz| m':>11s} {'ratio':>6s}")
         previous = None
         for cell in CELLS:
-            ground = case_on(write_raster(Path(folder) / f"wavy-{cell}.tif", wavy, cell), cell, 1.0, 0.0)
+            ground = case_on(write_raster(Path(folder) / f"wavy-{cell}.tif", wavy, cell), cell, 1.0, smoothing=0)
             ground = ground.problem.track.ground
             error = float(np.max(np.abs(ground.z - wavy(*path_point(ground.x - RELEASE)))))
             ratio = f"{previous / error:6.2f}" if previous else ""

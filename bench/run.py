@@ -231,8 +231,8 @@ def survey_benchmark(values=1000):
     for survey in SURVEYS:
         case = runout.case_from_dict(as_case(survey))
         seconds = median_seconds(lambda case=case: runout.simulate(case), repeats=9)
-        oracle = median_seconds(lambda survey=survey: run_survey(survey), repeats=9)
-        stop = runout.simulate(case).stop[0] - run_survey(survey)["stop"]["x"]
+        oracle = median_seconds(lambda survey=survey: run_survey(survey, 0.1), repeats=9)
+        stop = runout.simulate(case).stop[0] - run_survey(survey, 0.1)["stop"]["x"]
         corners = case.problem.track.ground.corners.size
         print(f"{survey['name'][:36]:36s} {seconds * 1e3:10.1f} {oracle * 1e3:10.1f} {corners:8d} {abs(stop):10.1e}")
     survey = next(survey for survey in SURVEYS if survey["name"] == "valley with a counter-slope")
@@ -242,7 +242,7 @@ def survey_benchmark(values=1000):
     sample = mus[:: values // 50]
     start = time.perf_counter()
     for mu in sample:
-        run_survey({**survey, "friction": {"mu": float(mu)}})
+        run_survey({**survey, "friction": {"mu": float(mu)}}, 0.1)
     loop = (time.perf_counter() - start) * values / sample.size
     print(f"runout.sweep_mu over {values} values of µ on the valley survey: {lockstep * 1e3:8.1f} ms (median of 3)")
     print(f"loop of the oracle (closed forms plane by plane, Python): {loop * 1e3:8.1f} ms (50 runs, scaled)")

@@ -453,7 +453,10 @@ def _profile_track(document: dict, source: str):
     try:
         x, z = check_points(x, z)
     except ValueError as error:
-        raise _Invalid("track.profile", str(error)) from None
+        if "csv" not in spec:
+            raise _Invalid("track.profile", str(error)) from None
+        read = f"; {note}" if note else ""
+        raise _Invalid("track.profile.csv", f"{_beside(source, spec, 'csv', 'track.profile')}: {error}{read}") from None
     track, speed = _on_profile(document, spec, x, z, "track.profile")
     return track, speed, () if note is None else (f"track.profile.csv: {note}",)
 
@@ -511,6 +514,8 @@ def _read_ground(spec: dict, where: str, x, z, default=(None, None), band=None):
         smoothing = _number(spec, "smoothing", where, low=0.0, allowed="an RMS misfit >= 0 in metres")
     if reading is None and smoothing is None:
         reading, smoothing = default
+    elif reading is None and default[0] == "smooth":  # a DEM's samples, smoothing given: still a spline
+        reading = "smooth"
     elif reading == "smooth" and smoothing is None and default[0] == "smooth":
         smoothing = default[1]
     arrays = [np.ascontiguousarray(value, dtype=float).tobytes() for value in (x, z, *(band or ((), ())))]
@@ -552,23 +557,25 @@ def _on_profile(document: dict, spec: dict, x, z, where: str, default=(None, Non
     return ProfileTrack(ground, s_release, foot, *factors), speed
 
 
-def _check_release_downhill(problem: Problem, kind: str) -> None:
-    """Refuse a block released from rest where the ground rises in +x: x runs downhill on a profile."""
-    if kind not in ("profile", "dem") or problem.release_speed > 0.0 or not problem.released:
-        return
-    slope = problem.release_slope
-    if slope < 0.0:
-        x = float(problem.track.position(0.0)[0])
-        given = (
-            "is the profile given uphill-first? Reverse it"
-            if kind == "profile"
-            else "is the path drawn uphill? Draw it"
+def _check_release_downhill(problem: Problem, kind: str) -> tuple:
+    """Refuse a block released from rest where the ground rises in +x (x runs downhill on a profile);
+    where friction holds it there, a warning (the profile may still be given uphill-first)."""
+    slope = problem.release_slope if kind in ("profile", "dem") else 0.0
+    if problem.release_speed > 0.0 or slope >= 0.0:
+        return ()
+    x = float(problem.track.position(0.0)[0])
+    given = (
+        "is the profile given uphill-first? Reverse it" if kind == "profile" else "is the path drawn uphill? Draw it"
+    )
+    rises = f"the ground rises from the release in +x (slope {math.degrees(slope):.4g}° at x = {x:g} m), and x runs"
+    if not problem.released:
+        return (
+            f"release: {rises} downhill along a profile: {given} from the top down; friction holds the block there",
         )
-        raise _Invalid(
-            "release",
-            f"the ground rises from the release in +x (slope {math.degrees(slope):.4g}° at x = {x:g} m), and x runs"
-            f" downhill along a profile: {given} from the top down, or release the block where the ground falls",
-        )
+    raise _Invalid(
+        "release",
+        f"{rises} downhill along a profile: {given} from the top down, or release the block where the ground falls",
+    )
 
 
 def _flag(document: dict, key: str, default: bool) -> bool:
@@ -754,7 +761,7 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         if "sphere_radius" in document:
             sphere_radius = _number(document, "sphere_radius", "", **_POSITIVE)
         problem = Problem(track, friction, gravity, speed, curvature)
-        _check_release_downhill(problem, kind)
+        notes += _check_release_downhill(problem, kind)
         uncertain = _uncertain(document, source, index, str(name))
         given_slope = _given_release_slope_deg(document, kind)
         return Case(

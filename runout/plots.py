@@ -136,7 +136,7 @@ def _ground_label(track) -> str:
         return "track"
     if ground.reading == "smooth":
         return "ground (smoothing spline)"
-    return "ground (planes fitted)" if ground.smoothing_rms > 0.0 else "ground (planes between the points)"
+    return "ground (planes fitted)" if ground.fitted else "ground (planes between the points)"
 
 
 def draw_ground(axes, track, foot, x_low: float, x_high: float, origin=(0.0, 0.0)):
@@ -199,7 +199,7 @@ def _profile(axes, result: Runout, history: History) -> None:
         axes.plot(*shifted(*np.transpose(turns)[:2]), "<", color="C5", markersize=7, label="turning points")
     held = "release, held by friction" if not result.released else "release"
     axes.plot(*shifted(*result.release), "^", color="C3", markersize=9, label=held)
-    axes.plot(*shifted(*result.foot), "s", color="0.3", markersize=8, label="foot (β = 0)")
+    axes.plot(*shifted(*result.foot), "s", color="0.3", markersize=8, label="foot")
     if result.stop is not None and result.stop != result.release:  # a held block's stop is its release
         axes.plot(*shifted(*result.stop), "X", color="C3", markersize=10, label="stop")
     if result.transition_point is not None:
@@ -326,29 +326,41 @@ def exceedance_figure(study, beyond=()) -> object:
     ground = figure.add_subplot(grid[1], sharex=chance)
     stops, samples = study.outcomes["stop_x"], study.samples
     finite = np.sort(stops[np.isfinite(stops)])
+    reaches = study.outcomes["reach_x"]
+    reached = np.sort(reaches[np.isfinite(reaches)])
     track = study.case.problem.track
     x_release, _ = (float(value) for value in track.position(0.0))
     x_foot, z_foot = (float(value) for value in track.position(track.length))
     low = min(x_release, finite[0]) if finite.size else x_release
-    high = max(x_foot, finite[-1]) if finite.size else x_foot
+    high = max(x_foot, finite[-1], reached[-1] if reached.size else x_foot) if finite.size else x_foot
     x = np.linspace(low, high + 0.05 * (high - low), 600)
     beyond_counts = samples - np.searchsorted(finite, x, side="right")  # an unbounded stop is beyond every x
     intervals = np.array([wilson_interval(int(count), samples) for count in beyond_counts])
     chance.fill_between(x, intervals[:, 0], intervals[:, 1], color="C0", alpha=0.25, label="Wilson 95% interval")
     chance.plot(x, beyond_counts / samples, color="C0", label="P(stop beyond x)")
+    if not np.array_equal(reached, finite):  # some block passes x and slides back: the reach is farther
+        reach_counts = samples - np.searchsorted(reached, x, side="right")
+        chance.plot(x, np.maximum(reach_counts / samples, 0.5 / samples), color="C1", linestyle="--",
+                    label="P(reach beyond x): gets there, slides back or not")  # fmt: skip
     for target in beyond:
         probability, (lower, upper) = study.exceedance(target)
-        chance.plot([target], [max(probability, 0.5 / samples)], "o", color="C3")
-        chance.vlines(target, lower, upper, color="C3", linewidth=2.0)
-        # the label below and left of the point: under the falling curve there is room
-        chance.annotate(f"x = {target:g} m: P = {probability:.3g} [{lower:.3g}, {upper:.3g}]",
-                        (target, max(probability, 0.5 / samples)), xytext=(-6, -6), textcoords="offset points",
-                        ha="right", va="top", fontsize=9, color="C3")  # fmt: skip
+        reach, _ = study.exceedance(target, "reach_x")
+        shown = max(probability, 0.5 / samples)
+        chance.plot([target], [shown], "o", color="C3")
+        chance.vlines(target, max(lower, 0.5 / samples), upper, color="C3", linewidth=2.0)
+        text = f"x = {target:g} m: P = {probability:.3g} [{lower:.3g}, {upper:.3g}]"
+        if reach != probability:
+            chance.plot([target], [max(reach, 0.5 / samples)], "o", mfc="none", color="C1")
+            text += f"; reach {reach:.3g}"
+        # the label below and left of the point, under the falling curve; above it at the axis' floor
+        floor = probability < 1.0 / samples
+        chance.annotate(text, (target, shown), xytext=(-6, 6 if floor else -6), textcoords="offset points",
+                        ha="right", va="bottom" if floor else "top", fontsize=9, color="C3")  # fmt: skip
     unbounded = samples - finite.size
     note = f", {unbounded} unbounded" if unbounded else ""
     sampling = "Latin hypercube" if study.lhs else "Monte Carlo"
     chance.set_yscale("log")  # the small probabilities of a long run-out are the ones that matter
-    chance.set(ylabel="P(stop beyond x) [-]", ylim=(0.5 / samples, 1.5),
+    chance.set(ylabel="P(beyond x) [-]", ylim=(0.5 / samples, 1.5),
                title=f"{study.case.name}: {samples} samples ({sampling}, seed {study.seed}){note}")  # fmt: skip
     draw_ground(ground, track, (x_foot, z_foot), float(x[0]), float(x[-1]))
     shown = np.isfinite(stops)
@@ -356,7 +368,7 @@ def exceedance_figure(study, beyond=()) -> object:
                 markersize=12, label="stops (first 2,000 samples)")  # fmt: skip
     z_release = float(track.position(0.0)[1])
     ground.plot([x_release], [z_release], "^", color="C3", markersize=9, label="release", zorder=3)
-    ground.plot([x_foot], [z_foot], "s", color="0.3", markersize=8, label="foot (β = 0)", zorder=3)
+    ground.plot([x_foot], [z_foot], "s", color="0.3", markersize=8, label="foot", zorder=3)
     for axes in (chance, ground):
         axes.axvline(x_foot, color="0.5", linestyle=":", linewidth=1.0, label="foot" if axes is chance else None)
         axes.grid(True, alpha=0.3)

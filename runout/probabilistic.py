@@ -79,7 +79,8 @@ def wilson_interval(successes: int, trials: int, confidence: float = CONFIDENCE)
     share, spread = successes / trials, z * z / trials
     centre = (share + 0.5 * spread) / (1.0 + spread)
     half = math.sqrt(share * (1.0 - share) / trials + 0.25 * spread / trials) * z / (1.0 + spread)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    low = 0.0 if successes == 0 else max(0.0, centre - half)  # exactly, not the rounding of centre − half
+    return low, 1.0 if successes == trials else min(1.0, centre + half)
 
 
 def _uniforms(count: int, parameters: int, rng: np.random.Generator, lhs: bool) -> np.ndarray:
@@ -141,7 +142,7 @@ def _outcome(result: Result) -> tuple:
     run = result.run
     length, height = run.L, run.H
     stop = run.stop or (math.inf, math.nan)
-    reach = run.reach or (math.inf, math.nan, math.nan)  # None: an unbounded run-out
+    reach = run.reach or ((math.inf if run.unbounded else math.nan), math.nan, math.nan)
     return (
         run.released,
         run.reached_foot,

@@ -1,20 +1,25 @@
 """A surveyed profile from a CSV file: which columns are the distance and the height (SPEC §3.3).
 
-A first line that is not numbers is a header. With a column named ``distance`` (or ``d``,
-``station``, ``chainage``) that is the horizontal distance x along the profile, and the
-height is the column named ``z`` (or ``elevation``, ``height``); a GIS export's map
-coordinates beside them are left alone. With ``x``, ``y`` and ``z`` and no distance, x and y
-are map coordinates: the points are projected onto the straight line through them (the
-least-squares line, from the first point towards the last), and refused if they stray
-from it. With ``x`` and ``z`` only, or no header, the first two columns are x and z.
+A first line whose first two cells are not numbers is a header (names compared in lower
+case, without a unit in brackets: ``Distance (m)`` is ``distance``). With a column named
+``distance`` (or ``dist``, ``d``, ``station``, ``chainage``) that is the horizontal distance x
+along the profile, and the height is the column named ``z`` (or ``elevation``, ``elev``,
+``height``, ``altitude``); a GIS export's map coordinates beside them are left alone. With
+``x``, ``y`` and ``z`` and no distance, x and y are map coordinates: the points are
+projected onto the straight line through them (the least-squares line, from the first point
+towards the last), and refused if they stray from it by more than 1 m or 1 % of its length.
+With ``x`` and a height, those. A header of two other names: its first column is x, its
+second z, and a note says so. No header: the first two columns are x and z.
 """
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
-DISTANCE_NAMES = ("distance", "d", "station", "chainage")
-HEIGHT_NAMES = ("z", "elevation", "height")
+DISTANCE_NAMES = ("distance", "dist", "d", "station", "chainage")
+HEIGHT_NAMES = ("z", "elevation", "elev", "height", "altitude")
 #: How far [m] map points may stray from their straight line, or this share of its length if more.
 STRAY, STRAY_SHARE = 1.0, 0.01
 
@@ -32,9 +37,10 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     ]
     if not rows:
         raise ProfileCsvError("no rows of numbers in the file")
-    if _numbers(rows[0][1]):
+    if _numbers(rows[0][1][:2]):  # no header: x, z first (a point code or a trailing comma may follow)
         return (*_columns(rows, (0, 1), ("x", "z")), None)
-    header = [cell.lower() for cell in rows.pop(0)[1]]
+    given = rows.pop(0)[1]
+    header = [_name(cell) for cell in given]
     distance = next((name for name in DISTANCE_NAMES if name in header), None)
     height = next((name for name in HEIGHT_NAMES if name in header), None)
     if distance is not None and height is not None:
@@ -47,18 +53,23 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     if {"x", "y", "z"} <= set(header):
         columns = [header.index(name) for name in ("x", "y", "z")]
         easting, northing, z = _columns(rows, columns, ("x", "y", "z"))
-        return (
-            *_projected(easting, northing, z),
-            "x and y read as map coordinates, projected onto the straight line through the points; z as the height",
-        )
+        note = "x and y read as map coordinates, projected onto the straight line through the points; z as the height"
+        return (*_projected(easting, northing, z), note)
     if "x" in header and height is not None:
         return (*_columns(rows, (header.index("x"), header.index(height)), ("x", height)), None)
     if len(header) == 2:
-        return (*_columns(rows, (0, 1), ("x", "z")), None)
+        x, z = _columns(rows, (0, 1), tuple(given))
+        named = ",".join(given)
+        return x, z, f"the header {named!r} names no distance and height: read its first column as x, the second as z"
     raise ProfileCsvError(
-        f"the header {','.join(header)!r} names no distance and height columns: name the horizontal distance"
-        f" {' or '.join(DISTANCE_NAMES)} (or x) and the height {' or '.join(HEIGHT_NAMES)}"
+        f"the header {','.join(given)!r} names no distance and height columns: name the horizontal distance"
+        f" {', '.join(DISTANCE_NAMES)} (or x), and the height {', '.join(HEIGHT_NAMES)}"
     )
+
+
+def _name(cell: str) -> str:
+    """A header cell as a column name: lower case, without its unit ("Distance (m)" is distance)."""
+    return re.sub(r"\s*[\(\[].*?[\)\]]", "", cell).strip().lower()
 
 
 def _columns(rows, columns, names) -> list[np.ndarray]:
@@ -92,7 +103,8 @@ def _projected(easting, northing, z):
     worst = int(np.argmax(across))
     if across[worst] > max(STRAY, STRAY_SHARE * length):
         raise ProfileCsvError(
-            f"the map points x, y do not lie on one straight line (point {worst + 1} is {across[worst]:.3g} m off it):"
+            f"the map points x, y do not lie on one straight line (point {worst + 1} is {across[worst]:.3g} m off it;"
+            f" at most {STRAY:g} m or {STRAY_SHARE:.0%} of its length):"
             " give the horizontal distance along the path in a column named distance, or use a dem track with the path"
         )
     return along, z

@@ -19,9 +19,9 @@ def motion(run: Runout) -> str:
         return "no release"
     if getattr(run, "end", None) in ("oscillating", "bouncing"):
         return run.end
-    if not run.reached_foot:
-        return "stops on slope"
-    return "unbounded" if run.unbounded else "runs out"
+    if run.unbounded:
+        return "unbounded"
+    return "runs out" if run.reached_foot else "stops on slope"
 
 
 def _point(point):

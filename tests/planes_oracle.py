@@ -80,23 +80,33 @@ class Ground:
         return self.z_on(self.plane_at(x, +1), x)
 
 
+LEVEL_DEG = 0.1  # a plane no steeper than this is level for the foot
+WIGGLE_REACH = 50.0  # m: a fall of WIGGLE farther downhill than this is no wiggle of the level point
+
+
 def foot_index(X, Z, x_release):
     """The foot: the first survey point downhill of the release (x > x_release) whose +x plane
-    has slope <= 0 (z_next >= z_i; the last point's +x side is the flat extension), except a
-    sub-metre wiggle: after the level point the ground falls more than 1 m below it before it
-    has risen 1 m above it. If after the point the ground neither rises 1 m nor falls 1 m
-    below it before the survey ends, it counts. None found: the last point."""
+    is level (falls at no more than LEVEL_DEG; the last point's +x side is the flat extension)
+    after a steeper plane, except a sub-metre wiggle: within WIGGLE_REACH downhill of the level
+    point the ground falls more than 1 m below it before it has risen 1 m above it. None found:
+    the last point."""
     n = len(X)
+    level = math.tan(math.radians(LEVEL_DEG))
     for i in range(n):
         if not X[i] > x_release:
             continue
-        if i < n - 1 and Z[i + 1] < Z[i]:
+        if i < n - 1 and (Z[i] - Z[i + 1]) / (X[i + 1] - X[i]) > level:
             continue
+        if 0 < i and (Z[i - 1] - Z[i]) / (X[i] - X[i - 1]) <= level:
+            continue
+        window = [Z[j] for j in range(i + 1, n) if X[j] <= X[i] + WIGGLE_REACH]
+        if i < n - 1 and X[-1] > X[i] + WIGGLE_REACH:  # the ground where the window ends
+            window.append(float(np.interp(X[i] + WIGGLE_REACH, X, Z)))
         counts = True
-        for j in range(i + 1, n):
-            if Z[j] - Z[i] >= WIGGLE:
+        for height in window:
+            if height - Z[i] >= WIGGLE:
                 break
-            if Z[i] - Z[j] > WIGGLE:
+            if Z[i] - height > WIGGLE:
                 counts = False
                 break
         if counts:
@@ -393,7 +403,7 @@ def run(points, mu, xi=None, thickness=None, release_x=None, v0=0.0, restitution
             st.events.append(("concave", x, zc, t, v_in, v))
             if d > 0 and i == st.foot_i:
                 st.foot(v, t)
-            if b2 < 0.0 and abs(math.tan(b2)) > mu:
+            if b1 > 0.0 > b2 and abs(math.tan(b2)) > mu:  # a V-notch: down into it, up out of it
                 e = v * v / (2.0 * g * (math.sin(-b2) + mu * math.cos(b2)))
                 if e < VNOTCH_CLIMB:
                     st.events.append(("v-notch rest", x, zc, t))
@@ -437,9 +447,10 @@ def _survey_kwargs(survey):
     )
 
 
-def run_survey(survey):
-    """run() on a survey dict of tests/sparse_surveys.py."""
-    return run(**_survey_kwargs(survey))
+def run_survey(survey, points=None):
+    """run() on a survey dict of tests/sparse_surveys.py (on ``points`` instead of its own, if given)."""
+    kwargs = _survey_kwargs(survey)
+    return run(**{**kwargs, "points": kwargs["points"] if points is None else points})
 
 
 # ---------------------------------------------------------------------------------------

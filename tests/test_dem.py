@@ -404,3 +404,11 @@ def test_geojson_refuses_a_case_without_map_coordinates():
 
     with pytest.raises(ValueError, match="planar incline: not a dem case: it has no map coordinates"):
         feature_collection(runout.simulate(runout.read_cases(PLANE))[0])
+
+
+def test_a_smoothing_given_alone_keeps_a_dem_smooth(rasters):
+    """A DEM's samples are a smooth surface's: smoothing 0 interpolates them; planes need reading: polyline."""
+    smooth = dem_case(rasters["bowl", 10.0], smoothing=0).problem.track.ground
+    planes = dem_case(rasters["bowl", 10.0], reading="polyline").problem.track.ground
+    assert (smooth.reading, smooth.smoothing) == ("smooth", 0.0)
+    assert planes.reading == "polyline"

@@ -5,8 +5,10 @@ the sharp-corner rules of SPEC §3.1 (its own tests check those rules against so
 corners rounded by arcs of shrinking radius). The eight surveys of tests/sparse_surveys.py are
 a geologist's: cliff onto talus onto fan, a bench, a chute with a lip and a wall, quarry
 benches, a convex shoulder, a valley with a counter-slope, a Voellmy rock avalanche, a V-notch.
-Measured: stops within 1e-6 m of the oracle's, every flight's take-off and landing within
-1e-6 m, reversals and flights exact.
+The survey's heights are given to 0.1 m: the planes the engine reads keep the points a plane
+through their neighbours would miss by more than that (tested here), and the oracle runs
+on those planes. Measured: stops within 1e-6 m of the oracle's, every flight's take-off and
+landing within 1e-6 m, reversals and flights exact.
 """
 
 import math
@@ -33,13 +35,20 @@ def simulated(survey, **profile):
 @pytest.fixture(scope="module", params=NAMES)
 def pair(request):
     survey = next(survey for survey in SURVEYS if survey["name"] == request.param)
-    return survey, run_survey(survey), simulated(survey)
+    result = simulated(survey)
+    ground = result.case.problem.track.ground  # the oracle runs on the planes the engine reads
+    return survey, run_survey(survey, np.column_stack((ground.x, ground.z)).tolist()), result
 
 
-def test_a_sparse_survey_is_read_as_planes_by_default(pair):
+def test_a_sparse_survey_is_read_as_planes_through_its_points_to_their_rounding(pair):
     survey, _, result = pair
     assert result.to_dict()["reading"] == "polyline"
-    assert result.to_dict()["smoothing_rms"] == 0.0
+    ground = result.case.problem.track.ground
+    points = np.array(survey["points"], dtype=float)
+    kept = np.isin(points[:, 0], ground.x)
+    assert_allclose(np.column_stack((ground.x, ground.z)), points[kept])  # vertices are survey points
+    assert np.max(np.abs(ground.height(points[:, 0]) - points[:, 1])) <= 0.1 + 1e-9  # the heights' 0.1 m step
+    assert 0.0 <= result.to_dict()["smoothing_rms"] <= 0.1
 
 
 def test_the_stop_is_the_sharp_corner_answer(pair):
@@ -95,14 +104,15 @@ def test_the_exact_method_gives_the_oracles_stop_where_it_applies():
     curvature term off (the first integral is the corner rule itself)."""
     survey = next(survey for survey in SURVEYS if survey["name"] == "slope with a bench (curvature off)")
     exact = runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
-    oracle = run_survey(survey)
+    ground = exact.case.problem.track.ground
+    oracle = run_survey(survey, np.column_stack((ground.x, ground.z)).tolist())
     assert exact.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)
     assert exact.t_stop == pytest.approx(oracle["t_stop"], rel=1e-7)
 
 
 def test_the_exact_method_refuses_a_convex_corner():
     survey = next(survey for survey in SURVEYS if survey["name"] == "chute, lip and wall")
-    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 20 m"):
+    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 200 m"):
         runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
 
 
@@ -128,3 +138,19 @@ def test_without_the_curvature_term_a_one_way_run_obeys_heims_line(drops, widths
     result = runout.simulate(case, tol=1e-13)
     assert result.reversals == 0
     assert_allclose(result.H_over_L, mu, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("points", "mu"),
+    [
+        ([[0, 100], [50, 60], [100, 40]], 0.2),  # two concave corners, the second the end of the survey
+        ([[0, 100], [100, 40], [200, 40], [300, 42]], 0.3),  # the foot at a vertex, a counter-slope after
+    ],
+)
+def test_the_exact_method_on_concave_planes_is_the_integrators(points, mu):
+    """The first integral applies each concave corner's e^{−2µΔβ} once, and v_foot is on arrival."""
+    case = runout.case_from_dict({"track": {"profile": {"points": points}}, "friction": {"mu": mu}})
+    exact, integrated = (runout.simulate(case, method=method) for method in ("exact", "curvature"))
+    assert exact.stop[0] == pytest.approx(integrated.stop[0], abs=1e-6)
+    assert exact.v_foot == pytest.approx(integrated.v_foot, rel=1e-8)
+    assert exact.reach == pytest.approx(integrated.reach, rel=1e-8)

@@ -36,7 +36,9 @@ def dense(survey, spacing=1.0):
 def test_dense_exact_points_on_planes_are_planes_and_on_a_curve_a_spline():
     x, z = dense(CHUTE)
     planes = profile_case(np.column_stack((x, z))).problem.track.ground
-    assert (planes.reading, planes.smoothing_rms) == ("polyline", 0.0)
+    assert planes.reading == "polyline"
+    assert set(planes.x) <= {point[0] for point in CHUTE["points"]}  # the survey's vertices, the samples on them
+    assert planes.smoothing_rms < 1e-9
     x = np.linspace(0.0, 600.0, 301)
     curve = profile_case(np.column_stack((x, 300.0 * np.exp(-x / 200.0)))).problem.track.ground
     assert curve.reading == "smooth"
@@ -136,7 +138,7 @@ def test_a_survey_typed_toe_first_is_refused_with_the_hint():
     with pytest.raises(runout.CaseError) as error:
         profile_case(reversed_points, release={"x": 0.0})
     assert str(error.value) == (
-        "<dict>: release: the ground rises from the release in +x (slope -39.97° at x = 0 m), and x runs downhill"
+        "<dict>: release: the ground rises from the release in +x (slope -40° at x = 0 m), and x runs downhill"
         " along a profile: is the profile given uphill-first? Reverse it from the top down, or release the block"
         " where the ground falls"
     )
@@ -302,3 +304,113 @@ def test_a_compound_crs_whose_horizontal_part_is_the_paths_is_accepted(tmp_path)
     case = runout.case_from_dict({"track": {"dem": {"raster": str(raster), "path": str(path)}},
                                   "release": {"x": 20.0}, "friction": {"mu": 0.3}})  # fmt: skip
     assert runout.simulate(case).motion in ("runs out", "stops on slope")
+
+
+# --- from the reviews: what a reading must not do ------------------------------------------------
+
+
+def test_planes_cannot_be_fitted_to_too_few_points():
+    with pytest.raises(runout.CaseError, match=r"planes fitted to these 4 points leave them by 19\.8 m RMS"):
+        profile_case([[0, 100], [100, 40], [300, 0], [500, 0]], reading="polyline", smoothing=0.5)
+
+
+@pytest.mark.parametrize(
+    "profile",
+    [{"reading": "smooth"}, {"reading": "smooth", "smoothing": 0.1}, {"smoothing": 0.1}],
+)
+def test_a_spline_that_invents_a_dip_in_a_sparse_survey_is_refused(profile):
+    """A 6.8 m dip between four exact points (a reviewer's): the spline's smoothing does not widen
+    the band on a sparse survey, and a corner's bend allows nothing next to it."""
+    with pytest.raises(runout.CaseError, match="the smooth reading leaves the survey by"):
+        profile_case([[0, 500], [70.8, 443.1], [125.2, 427.8], [170, 423.4]], **profile)
+
+
+def test_heights_rounded_to_a_millimetre_on_planes_are_read_as_planes():
+    """Dense samples of planes to 1 mm: the rounding's turns are no corners, and no curve either."""
+    points = [[0, 300], [200, 300 - 200 * math.tan(math.radians(25))], [300, 0], [700, -9.0]]
+    points[2][1] = points[1][1] - 100 * math.tan(math.radians(55))
+    points[3][1] = points[2][1] - 400 * math.tan(math.radians(1.3))
+    x = np.arange(0.0, 700.5, 5.0)
+    z = np.round(np.interp(x, *np.array(points).T), 3)
+    ground = profile_case(np.column_stack((x, z))).problem.track.ground
+    assert ground.reading == "polyline"
+    assert_allclose(ground.x, [0.0, 200.0, 300.0, 700.0])
+    assert ground.smoothing_rms <= 0.001
+
+
+def test_a_far_step_downhill_does_not_move_the_foot():
+    points = [[0, 300], [100, 200], [200, 150], [300, 130], [400, 130.3], [1000, 130.3], [1010, 128], [1500, 128]]
+    case = profile_case(points, friction={"mu": 0.4})
+    assert case.problem.track.ground.x_at(case.problem.track.foot) == 300.0
+
+
+def test_a_floor_that_falls_by_less_than_a_tenth_of_a_degree_is_the_foot():
+    points = [[0, 300], [200, 150], [300, 100], [700, 99.99]]
+    case = profile_case(points, friction={"mu": 0.4})
+    assert case.problem.track.ground.x_at(case.problem.track.foot) == 300.0
+    assert runout.simulate(case).motion == "runs out"
+
+
+def test_a_release_at_the_foot_corner_is_at_the_foot():
+    result = runout.simulate(profile_case([[0, 200], [100, 100], [200, 100], [300, 101]], release={"x": 100, "v0": 8}))
+    assert result.motion == "runs out"
+    assert result.v_foot == 8.0
+    assert result.t_foot == 0.0
+
+
+def test_a_frictionless_run_out_beyond_the_survey_is_unbounded():
+    result = runout.simulate(profile_case([[0, 100], [100, 100]], friction={"mu": 0.0}, release={"v0": 5}))
+    assert result.motion == "unbounded"
+    assert result.to_dict()["L"] is None
+
+
+def test_a_block_at_rest_in_a_v_notch_is_not_released():
+    result = runout.simulate(profile_case([[0, 100], [50, 50], [100, 100]], friction={"mu": 0.3}, release={"x": 50}))
+    assert result.motion == "no release"
+
+
+def test_ground_rising_from_a_held_release_is_a_warning():
+    case = profile_case([[0, 0], [100, 1], [200, 2]], friction={"mu": 0.5})
+    assert case.warnings == (
+        "release: the ground rises from the release in +x (slope -0.5729° at x = 0 m), and x runs downhill along a"
+        " profile: is the profile given uphill-first? Reverse it from the top down; friction holds the block there",
+    )
+
+
+@pytest.mark.parametrize(
+    ("header", "rows", "note"),
+    [
+        ("Distance (m),Elevation (m)", ["0,300", "100,230", "200,160", "300,100"], None),
+        ("elev,dist", ["300,0", "230,100", "160,200", "100,300"], None),
+        ("foo,bar", ["0,300", "100,230", "200,160", "300,100"], "names no distance and height: read its first"),
+        (None, ["0,300,top", "100,230,", "200,160,", "300,100,toe"], None),
+    ],
+)
+def test_csv_headers_with_units_in_any_order_and_point_codes(tmp_path, header, rows, note):
+    (tmp_path / "ground.csv").write_text("\n".join(([header] if header else []) + rows) + "\n")
+    (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
+    (case,) = runout.read_cases(str(tmp_path / "case.yaml"))
+    assert_allclose(case.problem.track.ground.survey[0], [0, 100, 200, 300])
+    assert_allclose(case.problem.track.ground.survey[1], [300, 230, 160, 100])
+    assert (note is None) == (case.warnings == ())
+    if note:
+        assert note in case.warnings[0]
+
+
+def test_a_csv_profile_that_is_no_ground_line_names_the_file(tmp_path):
+    (tmp_path / "ground.csv").write_text("x,z\n0,300\n100,230\n100,160\n")
+    (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
+    with pytest.raises(runout.CaseError) as error:
+        runout.read_cases(str(tmp_path / "case.yaml"))
+    assert error.value.key == "track.profile.csv"
+    assert (
+        error.value.message
+        == f"{tmp_path / 'ground.csv'}: point 3: x must increase strictly along the profile (x = 100 m after 100 m)"
+    )
+
+
+def test_no_sample_beyond_x_has_a_wilson_interval_from_exactly_0():
+    from runout.probabilistic import wilson_interval
+
+    assert wilson_interval(0, 400)[0] == 0.0
+    assert wilson_interval(400, 400)[1] == 1.0

@@ -2,6 +2,7 @@
 (tests/readme_examples.py, which also writes them again), and the limits it states are the code's."""
 
 import importlib.util
+import math
 from pathlib import Path
 
 import pytest
@@ -44,9 +45,15 @@ def test_the_checker_names_the_block_the_line_and_the_numbers_that_differ():
 
 
 def test_the_readme_states_the_limits_the_code_sets():
-    from runout.physics.profile_motion import BOUNCE_SPEED, MAX_BOUNCES, MAX_REVERSALS
+    from runout.physics.profile_motion import BOUNCE_SPEED, MAX_BOUNCES, MAX_REVERSALS, V_NOTCH_CLIMB
+    from runout.physics.survey import DENSE_POINTS, LEVEL_SLOPE, WIGGLE, WIGGLE_REACH
 
     words = " ".join(README.split())
-    assert f"after {MAX_BOUNCES} bounces of one flight" in words
+    assert f"after {MAX_BOUNCES} of them from one take-off" in words
+    assert f"{MAX_BOUNCES} flights in a row" in words
+    assert f"climb less than {V_NOTCH_CLIMB * 100:g} cm" in words
+    assert f"fewer than {DENSE_POINTS} points" in words
+    assert f"on planes, {math.degrees(LEVEL_SLOPE):g}°" in words
+    assert f"falls {WIGGLE:g} m below it, within {WIGGLE_REACH:g} m," in words
     assert f"slower than {BOUNCE_SPEED:g} m/s is no bounce" in words
     assert f"`oscillating` after {MAX_REVERSALS} reversals" in words

@@ -36,19 +36,21 @@ COLUMNS = [
 
 def table_columns(records) -> list:
     """The columns for these records. On profiles the reach (the furthest point downhill, SPEC §3.4)
-    takes the place of the flat run-out, which does not exist there (the ground itself goes on
-    beyond the foot); on analytic tracks the flat run-out stays. A table of both shows the reach
-    as an optional column, after the first 80 columns' worth."""
+    takes the place of the flat run-out, which exists there only beyond the end of a survey (an
+    optional column); on analytic tracks the flat run-out stays. A table of both shows the reach
+    as an optional column, after the first 80 columns' worth; with a profile, the reading last."""
     profiles = {record["track"] in ("profile", "dem") for record in records}
-    if profiles == {True}:
-        return [column for column in COLUMNS if column.key != "s_flat"]
-    shown = [column for column in COLUMNS if column.key != "reach_x"]
-    if profiles == {True, False}:
-        reach = next(column for column in COLUMNS if column.key == "reach_x")
-        shown.insert(
-            shown.index(next(column for column in shown if column.key == "H_over_L")) + 1, reach._replace(optional=True)
-        )
-    return shown
+    by_key = {column.key: column for column in COLUMNS}
+    if True not in profiles:
+        return [column for column in COLUMNS if column.key != "reach_x"]
+    if profiles == {True}:  # the flat run-out beyond a survey, where there is one, optional
+        moved = [by_key["s_flat"]._replace(optional=True)]
+        shown = [column for column in COLUMNS if column.key != "s_flat"]
+    else:
+        moved = [by_key["reach_x"]._replace(optional=True)]
+        shown = [column for column in COLUMNS if column.key != "reach_x"]
+    after = shown.index(by_key["H_over_L"]) + 1
+    return shown[:after] + moved + shown[after:] + [Column("reading", "reading", optional=True)]
 
 
 def print_results(records, wide: bool) -> None:

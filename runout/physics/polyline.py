@@ -26,16 +26,17 @@ from functools import cached_property
 
 import numpy as np
 
-from .survey import COLLINEAR_TURN, check_points, level_point, next_corner
+from .survey import COLLINEAR_TURN, LEVEL_SLOPE, SAME_POINT, check_points, level_point, next_corner
 
 
 @dataclass(frozen=True, eq=False)
 class PolylineGround:
     """Planes between surveyed points; ``s`` is the arc length from the first point [m]."""
 
-    x: np.ndarray  #: horizontal positions of the vertices [m], strictly increasing: the survey points, or fitted
+    x: np.ndarray  #: horizontal positions of the vertices [m], strictly increasing: survey points, or fitted
     z: np.ndarray  #: heights of the vertices [m]
-    survey: tuple | None = None  #: the surveyed (x, z) the planes were fitted to; None: the vertices themselves
+    survey: tuple | None = None  #: the surveyed (x, z) the planes were read from; None: the vertices themselves
+    fitted: bool = False  #: the planes are fitted to the survey (else through its points, to their rounding)
 
     reading = "polyline"
     curved = False  #: no curvature between the corners: the block cannot leave a plane
@@ -69,13 +70,15 @@ class PolylineGround:
         return np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(self.x), np.diff(self.z)))))
 
     @cached_property
+    def broken(self) -> np.ndarray:
+        """Per interior vertex: whether the slope breaks there (not a point on one plane, to rounding)."""
+        return np.abs(self.plane_slopes[:-1] - self.plane_slopes[1:]) > COLLINEAR_TURN
+
+    @cached_property
     def corners(self) -> np.ndarray:
         """Arc lengths [m] of the breaks of slope and of the ends of the survey (beyond which the
-        ground is horizontal); points on the plane of their neighbours are none."""
-        slopes = np.concatenate(([0.0], self.plane_slopes, [0.0]))
-        broken = np.abs(np.diff(slopes)) > COLLINEAR_TURN
-        broken[[0, -1]] = True
-        return self.arc[broken]
+        ground is horizontal)."""
+        return self.arc[np.concatenate(([True], self.broken, [True]))]
 
     @cached_property
     def corner_slopes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -135,10 +138,11 @@ class PolylineGround:
         """Horizontal position [m] at arc length ``s`` within the survey."""
         return np.clip(self.position(np.clip(np.asarray(s, dtype=float), 0.0, self.length))[0], self.x[0], self.x[-1])
 
-    def gradient(self, x):
-        """``dz/dx`` at horizontal positions ``x`` (the plane on the +x side at a survey point; 0 beyond the ends)."""
+    def gradient(self, x, side: float = 1.0):
+        """``dz/dx`` at horizontal positions ``x`` (at a vertex, of the plane on ``side``: +1 the +x side;
+        0 beyond the ends)."""
         x = np.asarray(x, dtype=float)
-        plane = np.searchsorted(self.x, x, side="right") - 1
+        plane = np.searchsorted(self.x, x, side="right" if side > 0 else "left") - 1
         inside = (plane >= 0) & (plane < self.x.size - 1)
         return np.where(inside, -np.tan(self.plane_slopes[np.clip(plane, 0, self.x.size - 2)]), 0.0)
 
@@ -150,8 +154,7 @@ class PolylineGround:
     def breaks(self) -> tuple[np.ndarray, np.ndarray]:
         """Horizontal positions [m] of the interior breaks of slope, and whether each is convex."""
         turn = self.plane_slopes[:-1] - self.plane_slopes[1:]  # > 0 where the slope falls: concave
-        broken = np.abs(turn) > COLLINEAR_TURN
-        return self.x[1:-1][broken], turn[broken] < 0.0
+        return self.x[1:-1][self.broken], turn[self.broken] < 0.0
 
     def next_corner(self, s: float, direction: float) -> float:
         """Arc length of the first corner strictly ahead of ``s`` in ``direction`` (an end of the
@@ -160,17 +163,17 @@ class PolylineGround:
 
     def is_corner(self, s: float) -> bool:
         """Whether ``s`` is (to rounding) a corner of the line."""
-        return bool(np.any(np.abs(self.corners - s) <= 1e-9 * max(self.length, 1.0)))
+        return bool(np.any(np.abs(self.corners - s) <= SAME_POINT * max(self.length, 1.0)))
 
     def first_level_point(self, start: float) -> float:
         """Arc length of the foot: the first survey point at or beyond ``start`` from which the
         plane ahead is level or rises, and not inside a wiggle (:func:`.survey.level_point`);
         the last point if there is none."""
         slopes = np.concatenate((self.plane_slopes, [0.0]))  # the plane ahead of each point
-        falling_before = np.concatenate(([True], self.plane_slopes > 0.0))
-        level = (slopes <= 0.0) & falling_before
-        tolerance = 1e-9 * max(self.length, 1.0)
-        index = level_point(self.arc, self.z, level, start - tolerance)
+        falling_before = np.concatenate(([True], self.plane_slopes > LEVEL_SLOPE))
+        level = (slopes <= LEVEL_SLOPE) & falling_before
+        start_x = float(self.x_at(start)) - SAME_POINT * max(self.length, 1.0)
+        index = level_point(self.x, self.z, level, start_x)
         return self.length if index is None else float(max(self.arc[index], start))
 
     def landing_time(self, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float:

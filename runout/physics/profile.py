@@ -6,7 +6,7 @@ z up) is fitted by a quintic smoothing spline ``z(x)`` (scipy's FITPACK): its sl
 curvature are continuous and smooth, which the extrapolated integrator needs (a cubic's
 curvature has kinks at every knot, each of which would cost the extrapolation its order).
 The RMS vertical misfit allowed is ``smoothing`` [m], at or above the noise the data show
-(:func:`.survey.default_reading`): noise left in would be curvature, and curvature
+(:func:`.reading.read_survey`): noise left in would be curvature, and curvature
 launches a fast block. :meth:`SplineGround.band_excursion` measures how far the line
 leaves the ground it reads (the planes between the survey points; a DEM's surface): a
 reading that leaves it is refused.
@@ -238,15 +238,18 @@ class SplineGround:
         The ground is the line through the points ``(x, z)`` (the raster sampled finely, for a
         DEM path), by default the planes between the survey points, sampled 40 times between
         each two. A curve bends away from the chord between two points by ``h² |z″| / 8``: that
-        much more (the larger second divided difference at either end, times 1.5) is allowed
-        between them on top of ``allowed`` (not with ``bends=False``). A sparse survey's quintic
-        invents bumps and dips beyond it, next to its breaks of slope, where the planes are straight.
+        much more is allowed between them on top of ``allowed`` (not with ``bends=False``), with
+        the smaller second divided difference at either end, times 1.5: a curve bends at both
+        ends of an interval, a break of slope at one (at an end of the survey, the smaller of the
+        two nearest). A sparse survey's quintic invents bumps and dips beyond it, next to its
+        breaks of slope.
         """
         x = self.x if x is None else np.asarray(x, dtype=float)
         z = self.z if z is None else np.asarray(z, dtype=float)
         steps = np.diff(x)
         second = np.abs(np.diff(np.diff(z) / steps) / (0.5 * (steps[:-1] + steps[1:])))
-        bend = np.maximum(np.concatenate((second[:1], second)), np.concatenate((second, second[-1:])))
+        ends = np.min(second[:2]), np.min(second[-2:])
+        bend = np.minimum(np.concatenate(([ends[0]], second)), np.concatenate((second, [ends[1]])))
         t = np.linspace(0.0, 1.0, 41)[:-1]
         at = (x[:-1, None] + steps[:, None] * t).ravel()
         limit = (allowed + 1.5 * steps * steps * bend / 8.0 * bends)[:, None] * np.ones_like(t)
@@ -254,8 +257,9 @@ class SplineGround:
         worst = int(np.argmax(distance / limit.ravel()))
         return float(distance[worst]), float(limit.ravel()[worst]), float(at[worst])
 
-    def gradient(self, x):
-        """``dz/dx`` of the fitted line at horizontal positions ``x`` within the survey."""
+    def gradient(self, x, side: float = 1.0):
+        """``dz/dx`` of the fitted line at horizontal positions ``x`` within the survey (a smooth line:
+        the same on either ``side``)."""
         return self.spline(np.clip(np.asarray(x, dtype=float), self.x[0], self.x[-1]), 1)
 
     def curvature_at_x(self, x):
@@ -290,14 +294,15 @@ class SplineGround:
         not inside a wiggle (:func:`.survey.level_point`); the last point if there is none."""
         grid = np.linspace(start, self.length, max(2, int(NODES * (self.length - start) / self.length) + 2))
         slope = self.slope(grid)
-        level = (slope <= 0.0) & np.concatenate(([True], slope[:-1] > 0.0))
-        index = level_point(grid, self.position(grid)[1], level, start)
+        level = (slope <= 0.0) & np.concatenate(([True], slope[:-1] > 0.0))  # a curve's level points are true
+        x, z = self.position(grid)
+        index = level_point(x, z, level, float(x[0]))
         if index is None:
             return self.length
         if index == 0:
             return float(start)
         low, high = grid[index - 1], grid[index]
-        for _ in range(60):  # bisection: the slope changes sign in (low, high]
+        for _ in range(60):  # bisection: the slope reaches 0 in (low, high]
             middle = 0.5 * (low + high)
             low, high = (middle, high) if self.slope(middle) > 0.0 else (low, middle)
         return float(high)

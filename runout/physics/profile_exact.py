@@ -46,8 +46,9 @@ class _Line:
         self.x0 = float(problem.track.ground.x_at(problem.track.release))
         self.v0 = problem.release_speed
 
-    def slope(self, x):
-        return np.arctan(-self.ground.gradient(x))
+    def slope(self, x, side: float = -1.0):
+        """β at ``x``; at a break of slope, of the plane on ``side`` (−1: the one the block arrives on)."""
+        return np.arctan(-self.ground.gradient(x, side))
 
     def integrand(self, x):
         """``e^{−2µβ}(−z′ − µ)``."""
@@ -58,7 +59,7 @@ class _Line:
         if not self.curvature:
             drop = float(self.ground.height(self.x0)) - self.ground.height(x)
             return self.v0**2 + 2.0 * self.g * (drop - self.mu * (x - self.x0))
-        start = math.exp(-2.0 * self.mu * float(self.slope(self.x0)))
+        start = math.exp(-2.0 * self.mu * float(self.slope(self.x0, 1.0)))  # the plane it starts on
         return np.exp(2.0 * self.mu * self.slope(x)) * (self.v0**2 * start + 2.0 * self.g * integral)
 
     def cumulative(self, edges):
@@ -142,7 +143,7 @@ def solve_profile_exact(problem: Problem) -> ProfileRunout:
     if np.any(normal < 0.0):
         where = float(edges[travelled][np.argmax(normal < 0.0)])
         raise ValueError(f"--method exact: the block would lift off near x = {where:.6g} m: use the integrator")
-    end_slope = float(line.slope(x_end - 1e-9 * max(abs(x_end), 1.0)))  # the ground it arrives on
+    end_slope = float(line.slope(x_end))  # the ground it arrives on
     return _result(problem, line, edges, cumulative, travelled, at, x_end, end_slope, stopped.size > 0)
 
 
@@ -199,4 +200,5 @@ def _result(problem, line, edges, cumulative, travelled, at, x_end, end_slope, s
         ran_past_profile=not stopped,
         end="unbounded" if s_flat is not None and math.isinf(s_flat) else ("flat" if not stopped else "rest"),
         stop_point=None if math.isinf(stop_x) else (float(stop_x), float(ground.height(stop_x))),
+        reach_point=None if math.isinf(stop_x) else (float(stop_x), float(ground.height(stop_x)), t_end + t_flat),
     )

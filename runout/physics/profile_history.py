@@ -41,7 +41,7 @@ def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
         "s": s,
         "x": np.asarray(x, dtype=float),
         "z": np.asarray(z, dtype=float),
-        "slope": np.asarray(ground.slope(s), dtype=float),
+        "slope": np.asarray(ground.slope(s, direction), dtype=float),  # at a corner, the plane it is on
         "v": state["yp"] * speed_unit,
         "a_t": state["ypp"] * gravity,
         "N_over_W": state["N_over_W"],

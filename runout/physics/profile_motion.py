@@ -35,6 +35,7 @@ import numpy as np
 from .curvature import Halt, Reach, Settings, integrate
 from .lanes import MixedLaws, RunoutLanes, grouped
 from .runout import IntegrationFailure, Problem, Runout, at_rest
+from .survey import SAME_POINT, SurveyGround
 
 #: Direction changes after which a block that would oscillate without end is stopped.
 MAX_REVERSALS = 100
@@ -53,7 +54,7 @@ BOUNCE_SPEED = 0.1
 class ProfileTrack:
     """A profile from its release point on: ``s`` is the arc length from the release, +x positive."""
 
-    ground: object  #: a :class:`~.polyline.PolylineGround` or a :class:`~.profile.SplineGround`
+    ground: SurveyGround  #: a :class:`~.polyline.PolylineGround` or a :class:`~.profile.SplineGround`
     release: float  #: arc length of the release from the first point [m]
     foot: float  #: arc length of the foot from the first point [m]
     restitution_normal: float = 0.0
@@ -90,7 +91,10 @@ class ProfileTrack:
 
     @cached_property
     def release_slope(self) -> float:
-        return float(self.ground.slope(self.release))
+        """The slope the block starts on: the ground's ahead in +x; 0 at the bottom of a V-notch,
+        where the ground rises on both sides and a block at rest stays."""
+        behind, ahead = float(self.ground.slope(self.release, -1.0)), float(self.ground.slope(self.release, 1.0))
+        return 0.0 if behind > 0.0 > ahead else ahead
 
     @cached_property
     def release_curvature(self) -> float:
@@ -171,6 +175,24 @@ class LiftOff:
         return y, yp
 
 
+def corner_turn(before, after, direction):
+    """How much the slope seen in ``direction`` falls through a corner with ground slopes ``before``
+    and ``after`` [rad] (+x convention) on the sides it comes from and goes to: > 0 concave."""
+    return direction * (before - after)
+
+
+def concave_factor(turn, mu, curved):
+    """The speed's factor through a concave corner turning by ``turn`` > 0: ``e^{−µΔβ}``, v² times
+    ``e^{−2µΔβ}`` (SPEC §3.1, the limit of a tangent arc of any radius), 1 without the curvature
+    term (``curved`` false) or at a convex corner (``turn`` ≤ 0). Arrays or numbers."""
+    return np.where(np.asarray(curved) & (np.asarray(turn) > 0.0), np.exp(-np.asarray(mu) * turn), 1.0)
+
+
+def is_notch(before, after, direction):
+    """Whether a corner is a V-notch seen in ``direction``: down into it, up out of it."""
+    return (direction * np.asarray(before) > 0.0) & (direction * np.asarray(after) < 0.0)
+
+
 @dataclass(frozen=True)
 class Corners:
     """The corners of the lanes' grounds (breaks of slope of a polyline, the ends of the survey),
@@ -211,12 +233,12 @@ class Corners:
         which = np.array([grounds.index(lane.ground) for lane in lanes])
         ahead, foot = [], []
         for lane, offset in zip(lanes, offsets[which]):
-            corners, tolerance = lane.ground.corners, 1e-12 * max(lane.ground.length, 1.0)
-            if lane.direction > 0:
+            corners, tolerance = lane.ground.corners, SAME_POINT * max(lane.ground.length, 1.0)
+            if lane.direction > 0:  # the first corner strictly ahead
                 ahead.append(offset + int(np.searchsorted(corners, lane.s + tolerance, side="right")))
             else:
                 ahead.append(offset + int(np.searchsorted(corners, lane.s - tolerance, side="left")) - 1)
-            at_foot = np.flatnonzero(np.abs(corners - lane.track.foot) <= 1e-9 * max(lane.ground.length, 1.0))
+            at_foot = np.flatnonzero(np.abs(corners - lane.track.foot) <= tolerance)
             passed = lane.v_foot is not None or lane.direction < 0
             foot.append(offset + int(at_foot[0]) if at_foot.size and not passed else -1)
         return cls(
@@ -245,13 +267,11 @@ class Corners:
         index, direction = self.ahead[lanes], self.direction[lanes]
         before = np.where(direction > 0, self.left[index], self.right[index])
         after = np.where(direction > 0, self.right[index], self.left[index])
-        turn = direction * (before - after)  # how much the slope seen falls: > 0 concave
-        curved = self.curved[lanes]
-        notch = (direction * before > 0.0) & (direction * after < 0.0)
+        turn, curved = corner_turn(before, after, direction), self.curved[lanes]
+        notch = is_notch(before, after, direction)
         ended = self.ending[index] | (index == self.foot[lanes]) | notch | (curved & (turn < 0.0))
-        factor = np.where(curved & (turn > 0.0), np.exp(-self.mu[lanes] * turn), 1.0)
         self.ahead[lanes] = np.where(ended, index, index + direction.astype(int))
-        return y, np.where(ended, yp, yp * factor), ended
+        return y, np.where(ended, yp, yp * concave_factor(turn, self.mu[lanes], curved)), ended
 
 
 @dataclass
@@ -283,7 +303,7 @@ class Lane:
         return self.problem.track
 
     @property
-    def ground(self):
+    def ground(self) -> SurveyGround:
         return self.problem.track.ground
 
     def offer(self, name: str, value: float) -> None:
@@ -304,9 +324,12 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
             continue
         slope = problem.track.release_slope
         direction = 1.0 if problem.release_speed > 0.0 or slope > 0.0 else -1.0
-        lanes.append(Lane(problem, problem.track.release, problem.release_speed, direction))
-        lanes[-1].offer_reach(*_point(lanes[-1]))
-        results.append(lanes[-1])
+        lane = Lane(problem, problem.track.release, problem.release_speed, direction)
+        lane.offer_reach(*_point(lane))
+        if abs(problem.track.foot - lane.s) <= SAME_POINT * max(lane.ground.length, 1.0):
+            lane.v_foot, lane.t_foot = lane.speed, 0.0  # released at the foot
+        lanes.append(lane)
+        results.append(lane)
     active = list(lanes)
     while active:
         for lane in active:
@@ -409,8 +432,9 @@ def _after(lane: Lane, event: str) -> None:
     if event == "foot":
         lane.v_foot, lane.t_foot = lane.speed, lane.time
         lane.s = lane.track.foot  # exactly there: the next phase starts past the event
-    elif event == "corner":
-        lane.s = lane.ground.next_corner(lane.s - lane.direction * 1e-9 * lane.ground.length, lane.direction)
+    elif event == "corner":  # exactly there: the corner just ahead of a point a little behind
+        behind = lane.s - lane.direction * SAME_POINT * max(lane.ground.length, 1.0)
+        lane.s = lane.ground.next_corner(behind, lane.direction)
         _corner(lane)
     elif event == "lift-off":
         _fly(lane, float(lane.ground.slope(lane.s, lane.direction)))
@@ -439,21 +463,23 @@ def _corner(lane: Lane) -> None:
     rises (convex: the block takes off); with the curvature term off the block just follows.
     Arriving at the foot records ``v_foot`` (before the corner); a block in a V-notch too slow to
     climb out rests there."""
-    ground, direction = lane.ground, lane.direction
+    ground, direction, law = lane.ground, lane.direction, lane.problem.friction
     before = float(ground.slope(lane.s, -direction))  # the ground's slopes (+x) on either side
     after = float(ground.slope(lane.s, direction))
-    turn = direction * (before - after)  # how much the slope seen falls: > 0 concave
+    turn = corner_turn(before, after, direction)
     lane.offer_reach(*_point(lane))
-    if lane.v_foot is None and direction > 0 and abs(lane.s - lane.track.foot) <= 1e-9 * max(ground.length, 1.0):
+    if lane.v_foot is None and direction > 0 and abs(lane.s - lane.track.foot) <= SAME_POINT * max(ground.length, 1.0):
         lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
-    if lane.problem.curvature and turn < 0.0 and lane.speed > 0.0:
+    if lane.problem.curvature and turn < 0.0 and lane.speed > 0.0:  # a convex corner: it takes off
         _fly(lane, before)
         return
-    if lane.problem.curvature and turn > 0.0:
-        lane.speed *= math.exp(-lane.problem.friction.mu * turn)
-    seen, law = direction * after, lane.problem.friction
-    notch = direction * before > 0.0 > seen  # a low point: the ground rises on both sides
-    if notch and not law.holds(after) and _climb(lane.speed, seen, law.mu, lane) < V_NOTCH_CLIMB:
+    lane.speed *= float(concave_factor(turn, law.mu, lane.problem.curvature))
+    seen = direction * after
+    if (
+        is_notch(before, after, direction)
+        and not law.holds(after)
+        and _climb(lane.speed, seen, law.mu, lane) < V_NOTCH_CLIMB
+    ):
         lane.speed = 0.0
         lane.end, lane.stop = "rest", _point(lane)
 

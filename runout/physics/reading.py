@@ -1,6 +1,7 @@
 """How a survey is read (SPEC §3.3: ``reading``, ``smoothing``): the ground line of the points.
 
-- ``polyline`` (:class:`~.polyline.PolylineGround`): planes between the survey points, or,
+- ``polyline`` (:class:`~.polyline.PolylineGround`): planes between the survey points (a point
+  within the heights' rounding step of the plane through its neighbours is on it), or,
   with ``smoothing`` σ > 0, planes fitted to the points (:func:`.survey.fit_planes`: breaks
   of slope where the points show them, each plane a least-squares line).
 - ``smooth`` (:class:`~.profile.SplineGround`): a smoothing spline with RMS misfit σ. It
@@ -12,28 +13,32 @@ The default is chosen from the data (:func:`read_survey`): fewer than
 :data:`~.survey.DENSE_POINTS` points are a survey of planes; more, exact and mostly on
 planes, too; exact and turning at every point (a densely sampled curve), smooth at their
 tiny noise; noisy, they are smoothed at their noise level, unless a few planes fit them
-(:data:`PLANE_POINTS` points a plane or more) with breaks of slope the spline cannot follow
-(it leaves the planes by more than :data:`SHARP` σ): then they are read as those planes, as
-a geologist would draw them.
+(:data:`PLANE_POINTS` points a plane or more) with a break of slope sharper than any curve
+their noise could hide (:func:`has_sharp_break`): then they are read as those planes, as a
+geologist would draw them.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from .polyline import PolylineGround
 from .profile import SplineGround
-from .survey import DENSE_POINTS, fit_planes, is_exact_plane_wise, is_noisy, smoothing_for
+from .survey import DENSE_POINTS, fit_planes, height_step, is_exact_plane_wise, is_noisy, smoothing_for, straightened
 
 READINGS = ("polyline", "smooth")
 #: A smooth reading may leave the ground it reads by this much [m], or BAND_SMOOTHINGS × its smoothing if more.
 BAND, BAND_SMOOTHINGS = 0.5, 5.0
-#: Dense noisy points are read as fitted planes where the spline leaves those by more than SHARP × the noise.
+#: Dense noisy points are read as fitted planes where they break SHARP times more sharply than a curve could.
 SHARP = 3.0
 #: Most points planes are fitted to by default (the fit takes O(n²)); more are smoothed.
 MOST_FITTED = 5000
 #: Fewest points per fitted plane, on average, for the points to be planes: fewer are a curve.
 PLANE_POINTS = 10
+#: Planes fitted to points may leave them by this many times the smoothing (RMS) at most.
+FITTED_MISFIT = 2.0
 
 
 class ReadingError(ValueError):
@@ -49,45 +54,74 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     known between the points (a DEM's raster). Raises :class:`ReadingError` for a smooth
     reading that leaves it, ``ValueError`` for points that are no ground line.
     """
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    noise_floor = max(noise_floor, height_step(z) / math.sqrt(12.0))  # heights to 0.1 m: 0.029 m of noise
+    sparse = x.size < DENSE_POINTS
     if reading is None and smoothing is not None:
         reading = "polyline" if smoothing == 0.0 else "smooth"
     if reading == "polyline":
         return planes(x, z, smoothing or 0.0)
     if reading == "smooth":
-        return checked(SplineGround(x, z, smoothing_for(x, z, noise_floor) if smoothing is None else smoothing), band)
-    if np.size(x) < DENSE_POINTS:
-        return PolylineGround(x, z)
+        if smoothing is None:  # a sparse survey's spread is its corners, not noise
+            smoothing = 0.0 if sparse else smoothing_for(x, z, noise_floor)
+        return checked(SplineGround(x, z, smoothing), band, sparse)
+    if sparse:
+        return planes(x, z, 0.0)
     noise = smoothing_for(x, z, noise_floor)
     if not is_noisy(x, z, noise):
-        return PolylineGround(x, z) if is_exact_plane_wise(x, z) else checked(SplineGround(x, z, noise), band)
-    spline = SplineGround(x, z, noise)
-    if np.size(x) <= MOST_FITTED:
-        fitted = planes(x, z, noise)
-        plane_wise = np.size(x) >= PLANE_POINTS * (fitted.x.size - 1)
-        if plane_wise and spline.band_excursion(fitted.x, fitted.z, SHARP * noise, bends=False)[0] > SHARP * noise:
+        return planes(x, z, 0.0) if is_exact_plane_wise(x, z) else checked(SplineGround(x, z, noise), band)
+    if x.size <= MOST_FITTED:
+        fitted = planes(x, z, noise, checked=False)
+        if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(fitted.x, fitted.z, noise):
             return fitted
-    return checked(spline, band)
+    return checked(SplineGround(x, z, noise), band)
 
 
-def planes(x, z, smoothing: float) -> PolylineGround:
-    """Planes between the points (``smoothing`` 0), or fitted to them with that noise [m]."""
-    if smoothing == 0.0:
-        return PolylineGround(x, z)
+def has_sharp_break(x, z, noise: float) -> bool:
+    """Whether planes fitted to points with ``noise`` [m] break somewhere more sharply than a curve could
+    show: a curve of radius R read at noise σ is planes of length L ≈ √(8σR), turning by L/R = 8σ/L
+    each; a turn more than :data:`SHARP` times that, L the shorter plane, is a break of slope."""
+    slopes = np.arctan(-np.diff(z) / np.diff(x))
+    shorter = np.minimum(np.diff(x)[:-1], np.diff(x)[1:])
+    return bool(np.any(np.abs(np.diff(slopes)) > SHARP * 8.0 * noise / shorter))
+
+
+def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:
+    """Planes between the points (``smoothing`` 0), or fitted to them with that noise [m]; fitted
+    planes that leave the points by more than :data:`FITTED_MISFIT` × ``smoothing`` (RMS) are
+    refused (too few points to fit planes to)."""
     x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
-    return PolylineGround(*fit_planes(x, z, smoothing), survey=(x, z))
+    if smoothing == 0.0:  # the points to their rounding: each off by half a step, a plane through two by as much
+        kept = straightened(x, z, height_step(z))
+        return PolylineGround(x[kept], z[kept], survey=(x, z))
+    fitted = PolylineGround(*fit_planes(x, z, smoothing), survey=(x, z), fitted=True)
+    if checked and fitted.smoothing_rms > FITTED_MISFIT * smoothing:
+        raise ReadingError(
+            f"planes fitted to these {x.size} points leave them by {fitted.smoothing_rms:.3g} m RMS, more than"
+            f" {FITTED_MISFIT:g} × the smoothing {smoothing:g} m: too few points, or too noisy, for planes fitted"
+            " at that smoothing; give smoothing 0 to read planes between the points, or more smoothing"
+        )
+    return fitted
 
 
-def checked(ground: SplineGround, band=None) -> SplineGround:
-    """``ground``, if it stays within its allowed distance of the ground it reads; else :class:`ReadingError`."""
-    base = max(BAND, BAND_SMOOTHINGS * ground.smoothing)
+def checked(ground: SplineGround, band=None, sparse: bool = False) -> SplineGround:
+    """``ground``, if it stays within its allowed distance of the ground it reads; else :class:`ReadingError`.
+
+    The distance allowed grows with the smoothing on dense data, whose points scatter by it; on
+    a sparse survey the points are the ground, and the spline may leave them by :data:`BAND`
+    (and the bend the points show) only.
+    """
+    base = BAND if sparse else max(BAND, BAND_SMOOTHINGS * ground.smoothing)
     excursion, allowed, at = ground.band_excursion(*(band or (None, None)), base)
     if excursion <= allowed:
         return ground
-    ground_read = "the survey" if band is None else "the raster along the path"
-    remedy = "give more smoothing" if band is None else "sample more finely (spacing) or give more smoothing"
+    if band is not None:
+        ground_read, remedy = "the raster along the path", "sample more finely (spacing) or change the smoothing"
+    else:
+        ground_read, remedy = "the survey", "survey more points" if sparse else "give more smoothing"
+    rule = f"{BAND:g} m" if sparse else f"{BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m"
     raise ReadingError(
         f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m, where {allowed:.3g} m is"
-        f" allowed ({BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m, and the bend the"
-        f" points show there): a spline through these points invents ground between them; read them as planes"
-        f" (reading: polyline) or {remedy}"
+        f" allowed ({rule}, and the bend the points show there): a spline through these points invents ground"
+        f" between them; read them as planes (reading: polyline) or {remedy}"
     )

@@ -17,6 +17,7 @@ and the foot (:func:`level_point`).
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
@@ -30,6 +31,69 @@ NOISY_TURN = math.radians(0.5)
 COLLINEAR_TURN = 1e-6
 #: Rise [m] that makes a level point the foot: level points inside smaller wiggles are passed.
 WIGGLE = 1.0
+#: How far [m] downhill of a level point a fall of WIGGLE makes it a wiggle (a farther step is other ground).
+WIGGLE_REACH = 50.0
+#: Slope [rad] at or below which a plane counts as level for the foot (0.1°: 0.1 m in 57 m): a floor
+#: fitted to noisy points, or surveyed to 0.1 m, is seldom exactly level.
+LEVEL_SLOPE = math.radians(0.1)
+#: Points closer than this share of the survey's length (or 1 m) are the same point.
+SAME_POINT = 1e-9
+
+
+class SurveyGround(Protocol):
+    """A survey as read: the ground line the block moves on, in arc length ``s`` [m] from the first
+    point, horizontal beyond the ends. :class:`~.polyline.PolylineGround` and
+    :class:`~.profile.SplineGround` are the two readings; :mod:`.profile_motion` and
+    :mod:`.profile_exact` need no more of one than this."""
+
+    x: np.ndarray  #: the line's own points [m] (a polyline's vertices, a spline's survey points)
+    z: np.ndarray
+    reading: str  #: "polyline" or "smooth"
+    curved: bool  #: whether it has curvature between its corners (a block may leave it there)
+
+    @property
+    def survey(self) -> tuple[np.ndarray, np.ndarray]: ...  # the surveyed points it was read from
+
+    @property
+    def smoothing_rms(self) -> float: ...  # its RMS vertical misfit to the survey [m]
+
+    @property
+    def length(self) -> float: ...  # arc length from the first point to the last [m]
+
+    @property
+    def corners(self) -> np.ndarray: ...  # arc lengths of its breaks of slope, its ends among them
+
+    @property
+    def corner_slopes(self) -> tuple[np.ndarray, np.ndarray]: ...  # slopes on the −x and +x side of each
+
+    @property
+    def breaks(self) -> tuple[np.ndarray, np.ndarray]: ...  # x of the interior breaks, and which are convex
+
+    def slope(self, s, direction=1.0): ...  # [rad], of the side ahead in direction at a corner
+
+    def curvature(self, s): ...  # [1/m], positive where concave
+
+    def geometry(self, s, direction=1.0): ...  # slope and curvature at once
+
+    def position(self, s): ...  # (x, z) [m]
+
+    def height(self, x): ...  # z [m] at horizontal positions
+
+    def arc_length_at_x(self, x): ...
+
+    def x_at(self, s): ...
+
+    def gradient(self, x, side: float = 1.0): ...  # dz/dx, of the plane on side at a vertex
+
+    def curvature_at_x(self, x): ...
+
+    def next_corner(self, s: float, direction: float) -> float: ...
+
+    def is_corner(self, s: float) -> bool: ...
+
+    def first_level_point(self, start: float) -> float: ...  # the foot's arc length
+
+    def landing_time(self, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float: ...
 
 
 def check_points(x, z) -> tuple[np.ndarray, np.ndarray]:
@@ -100,8 +164,9 @@ def smoothing_for(x, z, noise_floor: float = 0.0) -> float:
 
 
 def is_exact_plane_wise(x, z) -> bool:
-    """Whether dense points are exact and most of them lie on the plane of their neighbours."""
-    return bool(np.median(np.abs(turns(x, z))) < COLLINEAR_TURN)
+    """Whether dense points are exact (to their rounding) and most of them lie on the plane of their
+    neighbours."""
+    return bool(np.median(np.abs(turns(x, z)) / resolution_turn(x, height_step(z))) < 1.0)
 
 
 def is_noisy(x, z, noise: float) -> bool:
@@ -163,22 +228,66 @@ def fit_planes(x, z, noise: float, shortest: int = 3) -> tuple[np.ndarray, np.nd
     return np.array(vertex_x), np.array(vertex_z)
 
 
-def level_point(s, z, level, start: float) -> int | None:
+def level_point(x, z, level, start: float) -> int | None:
     """Index of the first level point at or beyond ``start`` that is the foot, or None.
 
-    ``s`` are positions along the ground [m] (increasing), ``z`` the heights there and
-    ``level`` a mask of the positions where the ground stops falling (the slope ahead
-    reaches 0). A level point is the foot unless the ground beyond it falls more than
-    :data:`WIGGLE` below it before it rises that much above it: then it was a wiggle
-    of the slope, not its foot. A level point after which the ground neither rises nor
-    falls that much before the survey ends (a flat) is the foot.
+    ``x`` are horizontal positions [m] (increasing), ``z`` the heights there (the ground linear
+    between them: a polyline's vertices, or a fine sampling of a curve) and ``level`` a
+    mask of the positions where the ground stops falling (the slope ahead reaches
+    :data:`LEVEL_SLOPE`). A level point is the foot unless, within :data:`WIGGLE_REACH`
+    downhill, the ground falls more than :data:`WIGGLE` below it before it rises that much
+    above it: then it was a wiggle of the slope, not its foot. A level point after which the
+    ground neither rises nor falls that much nearby (a flat) is the foot.
     """
-    for index in np.flatnonzero(level & (s >= start)):
-        ahead = z[index:] - z[index]
+    for index in np.flatnonzero(level & (x >= start)):
+        near = x[index:] <= x[index] + WIGGLE_REACH
+        reach = np.interp(x[index] + WIGGLE_REACH, x, z)  # the ground where the window ends
+        ahead = np.append(z[index:][near], reach) - z[index]
         rises, falls = np.flatnonzero(ahead >= WIGGLE), np.flatnonzero(ahead <= -WIGGLE)
         if falls.size == 0 or (rises.size and rises[0] < falls[0]):
             return int(index)
     return None
+
+
+def height_step(z) -> float:
+    """The step [m] the heights are given to (1, 0.1, 0.01 or 0.001 m: a survey's rounding, a DEM's
+    whole metres), or 0 if they carry more digits."""
+    z = np.asarray(z, dtype=float)
+    for step in (1.0, 0.1, 0.01, 0.001):
+        units = z / step
+        if np.all(np.abs(units - np.round(units)) <= 1e-9 * np.maximum(1.0, np.abs(units))):
+            return step
+    return 0.0
+
+
+def resolution_turn(x, step: float) -> np.ndarray:
+    """The largest turn [rad] at each interior point that heights rounded to ``step`` [m] can make
+    on planes that are truly one (each end of the shorter plane ±step/2)."""
+    shorter = np.minimum(np.diff(x)[:-1], np.diff(x)[1:])
+    return np.maximum(2.0 * step / shorter, COLLINEAR_TURN)
+
+
+def straightened(x, z, tolerance: float) -> np.ndarray:
+    """Indices of the points to keep as vertices so that every other point lies within
+    ``tolerance`` [m] vertically of the planes between them (Douglas & Peucker 1973, in z):
+    with the heights' rounding step (each point off by half of it, a plane through two rounded
+    vertices by as much), the planes a survey rounded to that step truly shows."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    keep, pending = {0, x.size - 1}, [(0, x.size - 1)]
+    limit = max(tolerance, 1e-12 * max(float(np.ptp(z)), 1.0))  # exactly collinear points, to rounding
+    while pending:
+        first, last = pending.pop()
+        if last - first < 2:
+            continue
+        inside = np.arange(first + 1, last)
+        chord = z[first] + (z[last] - z[first]) * (x[inside] - x[first]) / (x[last] - x[first])
+        off = np.abs(z[inside] - chord)
+        worst = int(np.argmax(off))
+        if off[worst] > limit:
+            middle = int(inside[worst])
+            keep.add(middle)
+            pending += [(first, middle), (middle, last)]
+    return np.array(sorted(keep))
 
 
 def next_corner(corners: np.ndarray, s: float, direction: float, length: float) -> float:
