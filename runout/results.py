@@ -193,6 +193,9 @@ class Result:
             "v_foot": run.v_foot,
             "peak_amplification": run.peak_amplification,
             "peak_N_over_W": run.peak_N_over_W,
+            "stop_x": None if run.stop is None else run.stop[0],
+            "reach_x": None if run.reach is None else run.reach[0],
+            "reversals": run.reversals,
             "method": run.method,
         }
 

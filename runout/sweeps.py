@@ -25,6 +25,7 @@ NUMBERS = (
     "mu", "phi_deg", "xi", "thickness", "release_slope_deg", "v_foot", "v_max", "t_foot", "t_stop", "s_curve",
     "s_flat", "H", "L", "H_over_L", "heim_excess", "travel_angle_deg", "heim_angle_deg", "peak_amplification",
     "peak_N_over_W", "transition_slope_deg", "past_foot", "reversals", "smoothing_rms", "angular_acceleration_release",
+    "stop_x", "reach_x",
 )  # fmt: skip
 FLAGS = ("released", "reached_foot", "unbounded", "curvature", "ran_past_profile")
 

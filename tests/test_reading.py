@@ -414,3 +414,11 @@ def test_no_sample_beyond_x_has_a_wilson_interval_from_exactly_0():
 
     assert wilson_interval(0, 400)[0] == 0.0
     assert wilson_interval(400, 400)[1] == 1.0
+
+
+def test_sweeps_say_where_the_block_stops_and_how_far_it_reaches():
+    case = runout.read_cases("cases/profile-counter-slope.yaml")[0]
+    swept = runout.sweep_mu(case, [0.3])
+    (result,) = swept
+    assert swept.column("reach_x")[0] == result.reach[0] > swept.column("stop_x")[0] == result.stop[0]
+    assert result.sweep_values()["reversals"] == result.reversals >= 1

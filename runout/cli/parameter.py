@@ -28,6 +28,8 @@ COLUMNS = [
     Column("H\nm", "H", 5, optional=True),
     Column("v_max\nm/s", "v_max", 4, optional=True),
     Column("N/(W cosβ)\nmax", "peak_amplification", 4, optional=True),
+    Column("stop\nx m", "stop_x", 5, optional=True),
+    Column("reach\nx m", "reach_x", 5, optional=True),
     Column("law", "law", optional=True),
 ]
 
@@ -52,12 +54,20 @@ def sweep_row(param: str, value: float, result) -> dict:
     """One row: the parameter's value and what the run gives (``error`` empty)."""
     record = result.values()
     row = {"param": param, "value": value, **{key: record[key] for key in ROW_KEYS + ("peak_amplification", "method")}}
-    return {**row, "error": None}
+    return {**row, **_places(record), "error": None}
+
+
+def _places(record: dict) -> dict:
+    """Where the block stops and how far it reaches (``stop_x``, ``reach_x``) and its ``reversals``."""
+    stop, reach = record["stop"], record["reach"]
+    return {"stop_x": None if stop is None else stop["x"], "reach_x": None if reach is None else reach["x"],
+            "reversals": record["reversals"]}  # fmt: skip
 
 
 def error_row(param: str, value: float, name: str, method: str, reason: str) -> dict:
     """The row of a value that failed: motion ``error``, no results, ``error`` the reason."""
-    row = dict.fromkeys(("param", "value", *ROW_KEYS, "peak_amplification", "method", "error"))
+    keys = ("param", "value", *ROW_KEYS, "peak_amplification", "method", "stop_x", "reach_x", "reversals", "error")
+    row = dict.fromkeys(keys)
     return {**row, "param": param, "value": value, "name": name, "motion": "error", "method": method, "error": reason}
 
 

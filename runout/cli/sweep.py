@@ -27,6 +27,8 @@ COLUMNS = [
     Column("N/W\nmax", "peak_N_over_W", 4, optional=True),
     Column("N/(W cosβ)\nmax", "peak_amplification", 4, optional=True),
     Column("H\nm", "H", 5, optional=True),
+    Column("stop\nx m", "stop_x", 5, optional=True),
+    Column("reach\nx m", "reach_x", 5, optional=True),
     Column("φ\n°", "phi_deg", 4, optional=True),
 ]
 
