@@ -230,10 +230,9 @@ def survey_benchmark(values=1000):
     print(f"{'survey':36s} {'runout ms':>10s} {'oracle ms':>10s} {'corners':>8s} {'|Δstop| m':>10s}")
     for survey in SURVEYS:
         case = runout.case_from_dict(as_case(survey))
-        planes = np.column_stack((case.problem.track.ground.x, case.problem.track.ground.z)).tolist()
         seconds = median_seconds(lambda case=case: runout.simulate(case), repeats=9)
-        oracle = median_seconds(lambda survey=survey, planes=planes: run_survey(survey, planes), repeats=9)
-        stop = runout.simulate(case).stop[0] - run_survey(survey, planes)["stop"]["x"]
+        oracle = median_seconds(lambda survey=survey: run_survey(survey), repeats=9)
+        stop = runout.simulate(case).stop[0] - run_survey(survey)["stop"]["x"]
         corners = case.problem.track.ground.corners.size
         print(f"{survey['name'][:36]:36s} {seconds * 1e3:10.1f} {oracle * 1e3:10.1f} {corners:8d} {abs(stop):10.1e}")
     survey = next(survey for survey in SURVEYS if survey["name"] == "valley with a counter-slope")
@@ -242,9 +241,8 @@ def survey_benchmark(values=1000):
     lockstep = median_seconds(lambda: runout.sweep_mu(case, mus), repeats=3)
     sample = mus[:: values // 50]
     start = time.perf_counter()
-    planes = np.column_stack((case.problem.track.ground.x, case.problem.track.ground.z)).tolist()
     for mu in sample:
-        run_survey({**survey, "friction": {"mu": float(mu)}}, planes)
+        run_survey({**survey, "friction": {"mu": float(mu)}})
     loop = (time.perf_counter() - start) * values / sample.size
     print(f"runout.sweep_mu over {values} values of µ on the valley survey: {lockstep * 1e3:8.1f} ms (median of 3)")
     print(f"loop of the oracle (closed forms plane by plane, Python): {loop * 1e3:8.1f} ms (50 runs, scaled)")

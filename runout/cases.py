@@ -457,8 +457,8 @@ def _profile_track(document: dict, source: str):
             raise _Invalid("track.profile", str(error)) from None
         read = f"; {note}" if note else ""
         raise _Invalid("track.profile.csv", f"{_beside(source, spec, 'csv', 'track.profile')}: {error}{read}") from None
-    track, speed = _on_profile(document, spec, x, z, "track.profile")
-    return track, speed, () if note is None else (f"track.profile.csv: {note}",)
+    track, speed, notes = _on_profile(document, spec, x, z, "track.profile")
+    return track, speed, notes + (() if note is None else (f"track.profile.csv: {note}",))
 
 
 def _dem_track(document: dict, source: str):
@@ -482,8 +482,8 @@ def _dem_track(document: dict, source: str):
         x, z = check_points(profile.x, profile.z)
     except (dem.DemError, ValueError) as error:
         raise _Invalid(where, str(error)) from None
-    track, speed = _on_profile(document, spec, x, z, where, ("smooth", profile.smoothing), profile.band)
-    return track, speed, profile.path
+    track, speed, notes = _on_profile(document, spec, x, z, where, ("smooth", profile.smoothing), profile.band)
+    return track, speed, profile.path, notes
 
 
 @lru_cache(maxsize=16)
@@ -500,7 +500,7 @@ def _read_ground(spec: dict, where: str, x, z, default=(None, None), band=None):
     """The survey read as ``spec`` says (``reading``, ``smoothing``; each from ``default``, else from
     the data, where not given: :func:`.physics.reading.read_survey`). ``band`` (x, z) is the ground
     known between the points (a DEM's raster), which a smooth reading must stay on."""
-    from .physics.reading import READINGS, ReadingError
+    from .physics.reading import READINGS, ReadingError, reading_notes
 
     reading = spec.get("reading")
     if reading is not None and reading not in READINGS:
@@ -526,7 +526,9 @@ def _read_ground(spec: dict, where: str, x, z, default=(None, None), band=None):
         raise _Invalid(where, str(error)) from None
     except ValueError as error:
         raise _Invalid(where, str(error)) from None
-    return ground
+    asked = (reading, smoothing) if ("reading" in spec or "smoothing" in spec) else (None, None)
+    notes = reading_notes(x, z, ground, asked[1]) if asked != (None, None) else ()
+    return ground, tuple(f"{where}: {note}" for note in notes)
 
 
 def _on_profile(document: dict, spec: dict, x, z, where: str, default=(None, None), band=None):
@@ -534,7 +536,7 @@ def _on_profile(document: dict, spec: dict, x, z, where: str, default=(None, Non
     from .physics.profile import release_at
     from .physics.profile_motion import ProfileTrack
 
-    ground = _read_ground(spec, where, x, z, default, band)
+    ground, notes = _read_ground(spec, where, x, z, default, band)
     release = _mapping(document.get("release", {}), "release", ("x", "v0"))
     speed = _number(release, "v0", "release", low=0.0, allowed="a speed >= 0 in m/s") if "v0" in release else 0.0
     start = _number(release, "x", "release", allowed="metres along the profile") if "x" in release else float(x[0])
@@ -554,7 +556,7 @@ def _on_profile(document: dict, spec: dict, x, z, where: str, default=(None, Non
         else default
         for key, default in (("normal", 0.0), ("tangential", 1.0))
     ]  # fmt: skip
-    return ProfileTrack(ground, s_release, foot, *factors), speed
+    return ProfileTrack(ground, s_release, foot, *factors), speed, notes
 
 
 def _check_release_downhill(problem: Problem, kind: str) -> tuple:
@@ -746,7 +748,7 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
             track, speed, notes = _profile_track(document, source)
         elif isinstance(document.get("track"), dict) and "dem" in document["track"]:
             kind = "dem"
-            track, speed, map_path = _dem_track(document, source)
+            track, speed, map_path, notes = _dem_track(document, source)
         else:
             spiral, plane, kind, default_theta = _track(document)
             theta, speed = _release(document, spiral, kind, default_theta)

@@ -1,11 +1,13 @@
 """A surveyed profile from a CSV file: which columns are the distance and the height (SPEC §3.3).
 
 A first line whose first two cells are not numbers is a header (names compared in lower
-case, without a unit in brackets: ``Distance (m)`` is ``distance``). With a column named
+case, without a unit in brackets: ``Distance (m)`` is ``distance``; a unit other than metres
+is refused). With a column named
 ``distance`` (or ``dist``, ``d``, ``station``, ``chainage``) that is the horizontal distance x
 along the profile, and the height is the column named ``z`` (or ``elevation``, ``elev``,
 ``height``, ``altitude``); a GIS export's map coordinates beside them are left alone. With
-``x``, ``y`` and ``z`` and no distance, x and y are map coordinates: the points are
+``x``, ``y`` (or ``easting``, ``northing``) and ``z`` and no distance, x and y are map
+coordinates: the points are
 projected onto the straight line through them (the least-squares line, from the first point
 towards the last), and refused if they stray from it by more than 1 m or 1 % of its length.
 With ``x`` and a height, those. A header of two other names: its first column is x, its
@@ -20,6 +22,10 @@ import numpy as np
 
 DISTANCE_NAMES = ("distance", "dist", "d", "station", "chainage")
 HEIGHT_NAMES = ("z", "elevation", "elev", "height", "altitude")
+#: Map coordinates under other names: read as x and y.
+MAP_NAMES = {"easting": "x", "east": "x", "e": "x", "northing": "y", "north": "y", "n": "y"}
+#: Units in a header that are metres (written without dots and blanks).
+METRES = ("m", "metre", "metres", "meter", "meters", "masl", "mamsl")
 #: How far [m] map points may stray from their straight line, or this share of its length if more.
 STRAY, STRAY_SHARE = 1.0, 0.01
 
@@ -41,6 +47,8 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
         return (*_columns(rows, (0, 1), ("x", "z")), None)
     given = rows.pop(0)[1]
     header = [_name(cell) for cell in given]
+    if "x" not in header and "y" not in header:  # easting, northing: map coordinates by other names
+        header = [MAP_NAMES.get(name, name) for name in header]
     distance = next((name for name in DISTANCE_NAMES if name in header), None)
     height = next((name for name in HEIGHT_NAMES if name in header), None)
     if distance is not None and height is not None:
@@ -68,7 +76,14 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
 
 
 def _name(cell: str) -> str:
-    """A header cell as a column name: lower case, without its unit ("Distance (m)" is distance)."""
+    """A header cell as a column name: lower case, without its unit ("Distance (m)" is distance); a unit
+    other than metres is refused."""
+    unit = re.search(r"[\(\[](.*?)[\)\]]", cell)
+    if unit and unit.group(1).strip().lower().replace(".", "").replace(" ", "") not in METRES:
+        raise ProfileCsvError(
+            f"the column {cell!r} is in {unit.group(1).strip()!r}: a profile is in metres (convert it, or name the"
+            " unit m)"
+        )
     return re.sub(r"\s*[\(\[].*?[\)\]]", "", cell).strip().lower()
 
 

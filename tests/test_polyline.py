@@ -5,10 +5,9 @@ the sharp-corner rules of SPEC §3.1 (its own tests check those rules against so
 corners rounded by arcs of shrinking radius). The eight surveys of tests/sparse_surveys.py are
 a geologist's: cliff onto talus onto fan, a bench, a chute with a lip and a wall, quarry
 benches, a convex shoulder, a valley with a counter-slope, a Voellmy rock avalanche, a V-notch.
-The survey's heights are given to 0.1 m: the planes the engine reads keep the points a plane
-through their neighbours would miss by more than that (tested here), and the oracle runs
-on those planes. Measured: stops within 1e-6 m of the oracle's, every flight's take-off and
-landing within 1e-6 m, reversals and flights exact.
+Measured: stops within 1e-6 m of the oracle's, every flight's take-off and landing within
+1e-6 m, reversals and flights exact (the slight convex corners of the heights' 0.1 m rounding
+are hops in both).
 """
 
 import math
@@ -35,20 +34,15 @@ def simulated(survey, **profile):
 @pytest.fixture(scope="module", params=NAMES)
 def pair(request):
     survey = next(survey for survey in SURVEYS if survey["name"] == request.param)
-    result = simulated(survey)
-    ground = result.case.problem.track.ground  # the oracle runs on the planes the engine reads
-    return survey, run_survey(survey, np.column_stack((ground.x, ground.z)).tolist()), result
+    return survey, run_survey(survey), simulated(survey)
 
 
-def test_a_sparse_survey_is_read_as_planes_through_its_points_to_their_rounding(pair):
+def test_a_sparse_survey_is_read_as_planes_through_its_points(pair):
     survey, _, result = pair
     assert result.to_dict()["reading"] == "polyline"
     ground = result.case.problem.track.ground
-    points = np.array(survey["points"], dtype=float)
-    kept = np.isin(points[:, 0], ground.x)
-    assert_allclose(np.column_stack((ground.x, ground.z)), points[kept])  # vertices are survey points
-    assert np.max(np.abs(ground.height(points[:, 0]) - points[:, 1])) <= 0.1 + 1e-9  # the heights' 0.1 m step
-    assert 0.0 <= result.to_dict()["smoothing_rms"] <= 0.1
+    assert_allclose(np.column_stack((ground.x, ground.z)), survey["points"])
+    assert result.to_dict()["smoothing_rms"] == 0.0
 
 
 def test_the_stop_is_the_sharp_corner_answer(pair):
@@ -104,15 +98,14 @@ def test_the_exact_method_gives_the_oracles_stop_where_it_applies():
     curvature term off (the first integral is the corner rule itself)."""
     survey = next(survey for survey in SURVEYS if survey["name"] == "slope with a bench (curvature off)")
     exact = runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
-    ground = exact.case.problem.track.ground
-    oracle = run_survey(survey, np.column_stack((ground.x, ground.z)).tolist())
+    oracle = run_survey(survey)
     assert exact.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)
     assert exact.t_stop == pytest.approx(oracle["t_stop"], rel=1e-7)
 
 
 def test_the_exact_method_refuses_a_convex_corner():
     survey = next(survey for survey in SURVEYS if survey["name"] == "chute, lip and wall")
-    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 200 m"):
+    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 20 m"):
         runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
 
 

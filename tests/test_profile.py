@@ -385,8 +385,14 @@ def test_a_csv_with_a_header_takes_the_columns_named_x_and_z(tmp_path):
     (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
     case = runout.read_cases(str(tmp_path / "case.yaml"))[0]
     assert_allclose(case.problem.track.ground.survey[1], [300, 230, 160, 100, 60])
-    (tmp_path / "ground.csv").write_text("east,north,height\n0,5,300\n100,5,230\n200,5,160\n300,5,100\n")
+    (tmp_path / "ground.csv").write_text("id,code,height\n0,5,300\n100,5,230\n200,5,160\n300,5,100\n")
     with pytest.raises(runout.CaseError, match="names no distance and height columns: name the horizontal distance"):
+        runout.read_cases(str(tmp_path / "case.yaml"))
+    (tmp_path / "ground.csv").write_text("easting,northing,height\n0,5,300\n100,5,230\n200,5,160\n300,5,100\n")
+    (case,) = runout.read_cases(str(tmp_path / "case.yaml"))  # map coordinates by their names
+    assert_allclose(case.problem.track.ground.survey[0], [0, 100, 200, 300])
+    (tmp_path / "ground.csv").write_text("Distance (ft),Elevation (ft)\n0,300\n100,230\n200,160\n300,100\n")
+    with pytest.raises(runout.CaseError, match="the column 'Distance \\(ft\\)' is in 'ft': a profile is in metres"):
         runout.read_cases(str(tmp_path / "case.yaml"))
     (tmp_path / "ground.csv").write_text("x,z\n0,300\n100,230\nabc,1\n300,100\n")
     with pytest.raises(runout.CaseError, match="line 4: expected numbers x, z, got 'abc,1'"):

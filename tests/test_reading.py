@@ -5,6 +5,7 @@ import json
 import math
 
 import numpy as np
+import planes_oracle
 import pytest
 from numpy.testing import assert_allclose
 from planes_oracle import run_survey
@@ -138,7 +139,7 @@ def test_a_survey_typed_toe_first_is_refused_with_the_hint():
     with pytest.raises(runout.CaseError) as error:
         profile_case(reversed_points, release={"x": 0.0})
     assert str(error.value) == (
-        "<dict>: release: the ground rises from the release in +x (slope -40° at x = 0 m), and x runs downhill"
+        "<dict>: release: the ground rises from the release in +x (slope -39.97° at x = 0 m), and x runs downhill"
         " along a profile: is the profile given uphill-first? Reverse it from the top down, or release the block"
         " where the ground falls"
     )
@@ -422,3 +423,54 @@ def test_sweeps_say_where_the_block_stops_and_how_far_it_reaches():
     (result,) = swept
     assert swept.column("reach_x")[0] == result.reach[0] > swept.column("stop_x")[0] == result.stop[0]
     assert result.sweep_values()["reversals"] == result.reversals >= 1
+
+
+def test_a_berm_surveyed_in_whole_metres_is_kept():
+    """Round numbers are no rounding of the ground: the 1 m berm stops the block, as the oracle says."""
+    points = [[0, 100], [143, 0], [266, 0], [271, 1], [276, 0], [600, 0]]
+    result = runout.simulate(profile_case(points, friction={"mu": 0.3}))
+    oracle = planes_oracle.run(points, 0.3)
+    assert result.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-5)
+    assert result.stop[0] < 271.0
+
+
+def test_dense_exact_samples_of_a_curve_and_a_plane_are_a_curve():
+    """A circular hump sampled every metre onto its tangent plane: the hump's points turn one after the
+    other, a curve, not planes whose every corner would throw the block."""
+    theta = np.radians(np.arange(0.0, 60.0, 0.5))
+    x, z = 100.0 * np.sin(theta), 100.0 * np.cos(theta)
+    slope = math.tan(theta[-1])
+    plane = np.arange(x[-1] + 1.0, x[-1] + 150.0, 1.0)
+    x, z = np.concatenate((x, plane)), np.concatenate((z, z[-1] - slope * (plane - x[-1])))
+    case = profile_case(np.column_stack((x, z)), friction={"mu": 0.0}, release={"x": 0.0, "v0": 1.0})
+    assert case.problem.track.ground.reading == "smooth"
+    result = runout.simulate(case)
+    takeoff = result.flights[0]["takeoff"]
+    cos_theta = (2.0 + 1.0 / (9.81 * 100.0)) / 3.0  # frictionless, from v0 = 1 m/s at the top
+    assert takeoff["x"] == pytest.approx(100.0 * math.sqrt(1.0 - cos_theta**2), abs=0.5)
+
+
+def test_planes_through_noisy_points_are_warned_about():
+    x, z = dense(CHUTE)
+    noisy = z + np.random.default_rng(0).normal(0.0, 0.3, x.size)
+    case = profile_case(np.column_stack((x, noisy)), reading="polyline")
+    assert len(case.warnings) == 1
+    assert case.warnings[0].startswith("track.profile: planes through these points make a corner at each")
+    smooth = profile_case(np.column_stack((x, noisy)), reading="smooth", smoothing=0.12)
+    assert smooth.warnings[0].startswith("track.profile: the smoothing 0.12 m is below the 0.3")
+
+
+def test_the_profile_command_writes_the_survey_not_the_readings_vertices(tmp_path):
+    from click.testing import CliRunner
+
+    from runout.cli import main
+
+    x, z = dense(CHUTE)
+    noisy = z + np.random.default_rng(1).normal(0.0, 0.3, x.size)
+    case = tmp_path / "lidar.yaml"
+    case.write_text(json.dumps({"track": {"profile": {"points": np.column_stack((x, noisy)).tolist()}},
+                                "friction": {"mu": 0.3}}))  # fmt: skip
+    result = CliRunner().invoke(main, ["profile", str(case), "--csv", str(tmp_path / "out.csv")])
+    assert result.exit_code == 0, result.stderr
+    written = np.loadtxt(tmp_path / "out.csv", delimiter=",", skiprows=1)
+    assert_allclose(written, np.column_stack((x, noisy)))

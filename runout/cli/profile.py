@@ -54,17 +54,17 @@ def profile(options, case_file, csv_path):
             errors.report(OutputError(target, error))
             continue
         if target != "-":
-            ground = case.problem.track.ground
-            say(f"wrote {target}: {ground.x.size} points, x from {ground.x[0]:g} to {ground.x[-1]:g} m")
+            x, _ = case.problem.track.ground.survey
+            say(f"wrote {target}: {x.size} points, x from {x[0]:g} to {x[-1]:g} m")
     raise SystemExit(errors.exit_status)
 
 
 def _write(case, target: str) -> None:
-    """The rows x, z (and easting, northing on a dem case's path), numbers written to round-trip."""
-    ground = case.problem.track.ground
-    columns = [ground.x, ground.z]
+    """The rows x, z of the survey (and easting, northing on a dem case's path), numbers written to round-trip."""
+    x, z = case.problem.track.ground.survey  # the points, not the reading's vertices
+    columns = [x, z]
     if case.map_path is not None:
-        columns += list(case.map_path.position(ground.x))
+        columns += list(case.map_path.position(x))
     header = ["x", "z", "easting", "northing"][: len(columns)]
     rows = zip(*(column.tolist() for column in columns))
     if target == "-":

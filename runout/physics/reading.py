@@ -1,7 +1,6 @@
 """How a survey is read (SPEC §3.3: ``reading``, ``smoothing``): the ground line of the points.
 
-- ``polyline`` (:class:`~.polyline.PolylineGround`): planes between the survey points (a point
-  within the heights' rounding step of the plane through its neighbours is on it), or,
+- ``polyline`` (:class:`~.polyline.PolylineGround`): planes between the survey points, or,
   with ``smoothing`` σ > 0, planes fitted to the points (:func:`.survey.fit_planes`: breaks
   of slope where the points show them, each plane a least-squares line).
 - ``smooth`` (:class:`~.profile.SplineGround`): a smoothing spline with RMS misfit σ. It
@@ -10,9 +9,10 @@
   points themselves show; a spline that leaves them invents ground and is refused.
 
 The default is chosen from the data (:func:`read_survey`): fewer than
-:data:`~.survey.DENSE_POINTS` points are a survey of planes; more, exact and mostly on
-planes, too; exact and turning at every point (a densely sampled curve), smooth at their
-tiny noise; noisy, they are smoothed at their noise level, unless a few planes fit them
+:data:`~.survey.DENSE_POINTS` points are a survey of planes; more, exact and on planes with
+isolated breaks, too (a point within the heights' rounding step of the plane through its
+neighbours on it); exact and turning point after point (a densely sampled curve), smooth at
+their tiny noise; noisy, they are smoothed at their noise level, unless a few planes fit them
 (:data:`PLANE_POINTS` points a plane or more) with a break of slope sharper than any curve
 their noise could hide (:func:`has_sharp_break`): then they are read as those planes, as a
 geologist would draw them.
@@ -26,7 +26,16 @@ import numpy as np
 
 from .polyline import PolylineGround
 from .profile import SplineGround
-from .survey import DENSE_POINTS, fit_planes, height_step, is_exact_plane_wise, is_noisy, smoothing_for, straightened
+from .survey import (
+    DENSE_POINTS,
+    fit_planes,
+    height_step,
+    is_exact_plane_wise,
+    is_noisy,
+    noise_level,
+    smoothing_for,
+    straightened,
+)
 
 READINGS = ("polyline", "smooth")
 #: A smooth reading may leave the ground it reads by this much [m], or BAND_SMOOTHINGS × its smoothing if more.
@@ -69,7 +78,10 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
         return planes(x, z, 0.0)
     noise = smoothing_for(x, z, noise_floor)
     if not is_noisy(x, z, noise):
-        return planes(x, z, 0.0) if is_exact_plane_wise(x, z) else checked(SplineGround(x, z, noise), band)
+        if not is_exact_plane_wise(x, z):
+            return checked(SplineGround(x, z, noise), band)
+        kept = straightened(x, z, height_step(z))  # dense planes to their rounding: its turns make no corners
+        return PolylineGround(x[kept], z[kept], survey=(x, z))
     if x.size <= MOST_FITTED:
         fitted = planes(x, z, noise, checked=False)
         if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(fitted.x, fitted.z, noise):
@@ -91,9 +103,8 @@ def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:
     planes that leave the points by more than :data:`FITTED_MISFIT` × ``smoothing`` (RMS) are
     refused (too few points to fit planes to)."""
     x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
-    if smoothing == 0.0:  # the points to their rounding: each off by half a step, a plane through two by as much
-        kept = straightened(x, z, height_step(z))
-        return PolylineGround(x[kept], z[kept], survey=(x, z))
+    if smoothing == 0.0:
+        return PolylineGround(x, z)
     fitted = PolylineGround(*fit_planes(x, z, smoothing), survey=(x, z), fitted=True)
     if checked and fitted.smoothing_rms > FITTED_MISFIT * smoothing:
         raise ReadingError(
@@ -107,11 +118,12 @@ def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:
 def checked(ground: SplineGround, band=None, sparse: bool = False) -> SplineGround:
     """``ground``, if it stays within its allowed distance of the ground it reads; else :class:`ReadingError`.
 
-    The distance allowed grows with the smoothing on dense data, whose points scatter by it; on
-    a sparse survey the points are the ground, and the spline may leave them by :data:`BAND`
-    (and the bend the points show) only.
+    The distance allowed grows with the scatter of dense data (the smoothing, or the noise they
+    show if more); on a sparse survey the points are the ground, and the spline may leave them by
+    :data:`BAND` (and the bend the points show) only.
     """
-    base = BAND if sparse else max(BAND, BAND_SMOOTHINGS * ground.smoothing)
+    scatter = 0.0 if sparse else max(ground.smoothing, noise_level(ground.x, ground.z))  # dense: the points'
+    base = max(BAND, BAND_SMOOTHINGS * scatter)
     excursion, allowed, at = ground.band_excursion(*(band or (None, None)), base)
     if excursion <= allowed:
         return ground
@@ -119,9 +131,31 @@ def checked(ground: SplineGround, band=None, sparse: bool = False) -> SplineGrou
         ground_read, remedy = "the raster along the path", "sample more finely (spacing) or change the smoothing"
     else:
         ground_read, remedy = "the survey", "survey more points" if sparse else "give more smoothing"
-    rule = f"{BAND:g} m" if sparse else f"{BAND:g} m or {BAND_SMOOTHINGS:g} × the smoothing {ground.smoothing:g} m"
+    rule = f"{BAND:g} m" if sparse else f"{BAND:g} m or {BAND_SMOOTHINGS:g} × the {scatter:.2g} m the points scatter by"
     raise ReadingError(
         f"the smooth reading leaves {ground_read} by {excursion:.3g} m at x = {at:.6g} m, where {allowed:.3g} m is"
         f" allowed ({rule}, and the bend the points show there): a spline through these points invents ground"
         f" between them; read them as planes (reading: polyline) or {remedy}"
     )
+
+
+def reading_notes(x, z, ground, smoothing) -> tuple:
+    """What a reader should know of a reading asked for that the data argue against: planes
+    through noisy points (a corner at every point), or a spline smoothed below the noise the
+    points show (it follows the noise, whose curvature throws a fast block)."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    if x.size < DENSE_POINTS:
+        return ()
+    noise = smoothing_for(x, z)
+    if ground.reading == "polyline" and not ground.fitted and is_noisy(x, z, noise):
+        return (
+            f"planes through these points make a corner at each: they scatter by {noise:.2g} m, which turns"
+            f" the slope at a point by {math.degrees(noise * math.sqrt(6.0) / float(np.median(np.diff(x)))):.2g}°;"
+            f" give smoothing (planes fitted to them) or leave the reading to the data",
+        )
+    if ground.reading == "smooth" and smoothing is not None and smoothing < 0.5 * noise:
+        return (
+            f"the smoothing {smoothing:g} m is below the {noise:.2g} m the points scatter by: the spline follows"
+            " the scatter, and its curvature throws a fast block; leave the smoothing to the data",
+        )
+    return ()

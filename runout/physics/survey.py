@@ -163,10 +163,19 @@ def smoothing_for(x, z, noise_floor: float = 0.0) -> float:
     return rounded_up(max(noise_level(x, z), noise_floor))
 
 
+#: Points in a row that turn the same way (beyond their rounding) and so sample a curve, not corners.
+CURVE_RUN = 5
+
+
 def is_exact_plane_wise(x, z) -> bool:
-    """Whether dense points are exact (to their rounding) and most of them lie on the plane of their
-    neighbours."""
-    return bool(np.median(np.abs(turns(x, z)) / resolution_turn(x, height_step(z))) < 1.0)
+    """Whether dense exact points (to their rounding) are planes: no stretch of :data:`CURVE_RUN` points
+    in a row turns the same way (a sampled curve), the turns are isolated breaks of slope."""
+    turn = turns(x, z)
+    sign = np.where(np.abs(turn) > resolution_turn(x, height_step(z)), np.sign(turn), 0.0)
+    if sign.size < CURVE_RUN:
+        return True
+    runs = np.lib.stride_tricks.sliding_window_view(sign, CURVE_RUN)
+    return not bool(np.any(np.all(runs == runs[:, :1], axis=1) & (runs[:, 0] != 0.0)))
 
 
 def is_noisy(x, z, noise: float) -> bool:
