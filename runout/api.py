@@ -7,17 +7,20 @@ laws. A case that fails inside the engine fails alone: the others keep their res
 from __future__ import annotations
 
 import dataclasses
-import warnings
 from collections.abc import Iterable, Iterator
 from itertools import islice
 
 import numpy as np
 
 from .cases import Case, CaseError, with_values
+from .columns import OK, RunColumns
+from .models import MODELS
 from .physics.curvature import Settings
-from .physics.runout import IntegrationFailure, solve_curvature
+from .physics.runout import IntegrationFailure
 from .results import Result
 
+#: The model cases run (the only one yet).
+BLOCK = MODELS["block"]
 #: Cases integrated together in lockstep.
 BATCH = 1024
 METHODS = ("curvature", "exact")
@@ -43,30 +46,20 @@ class SimulationError(Exception):
         failure.__cause__ = error
         return failure
 
+    def __reduce__(self):
+        return SimulationError, (self.case, self.reason, self.internal)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, SimulationError):
+            return NotImplemented
+        return (self.case, self.reason, self.internal) == (other.case, other.reason, other.internal)
+
+    __hash__ = Exception.__hash__
+
     def __str__(self) -> str:
         where = f"{self.case.source}: document {self.case.document}" if self.case.document else self.case.source
         reason = f"internal error ({self.reason})" if self.internal else self.reason
         return f"{where}: {reason}"
-
-
-def _solve(problems, method: str, settings: Settings) -> list:
-    """Runs of the problems in order, each failure an exception in its place."""
-    if method == "curvature":
-        return _curvature_runs(problems, settings)
-    from .physics.exact_lanes import solve_exact  # only for the exact method: startup counts
-
-    return solve_exact(problems)
-
-
-def _curvature_runs(problems, settings: Settings) -> list:
-    """The lockstep runs of the problems; should the batch itself fail (a bug met by one lane),
-    each problem alone, so that only the one that trips it fails."""
-    try:
-        return solve_curvature(problems, settings)[0]
-    except Exception as error:  # noqa: BLE001 - the failure becomes the result of the case that caused it
-        if len(problems) == 1:
-            return [error]
-    return [_curvature_runs([problem], settings)[0] for problem in problems]
 
 
 def _check(method: str, errors: str) -> None:
@@ -84,13 +77,14 @@ def simulate_iter(
     settings = Settings(tolerance=tol)
     cases = iter(cases)
     while batch := list(islice(cases, BATCH)):
-        for case, run in zip(batch, _solve([case.problem for case in batch], method, settings)):
-            if not isinstance(run, Exception):
-                yield Result(case, run, tol)
+        columns = BLOCK.solve(batch, method, settings)
+        for row, case in enumerate(batch):
+            if columns.failure[row] == OK:
+                yield Result(case, columns, row, tol)
             elif errors == "raise":
-                raise SimulationError.of(case, run)
+                raise SimulationError.of(case, columns.error(row))
             else:
-                yield SimulationError.of(case, run)
+                yield SimulationError.of(case, columns.error(row))
 
 
 def simulate(cases, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):
@@ -125,33 +119,42 @@ def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Setting
     it would. By the exact first integral on a spiral or a plane, the sweep is computed as
     columns, its peaks when one is first read, and each :class:`Result` made when it is read.
     """
-    from .sweeps import Sweep, SweptSweep  # not for `import runout`: startup counts
+    from .sweeps import swept  # not for `import runout`: startup counts
 
     _check(method, errors)
     mus = np.array([float(mu) for mu in values], dtype=float) + 0.0  # + 0.0: µ = −0 is 0
     for mu in mus[~(np.isfinite(mus) & (mus >= 0.0))][:1]:  # raises as a case with this value would
         with_friction_coefficient(case, float(mu))
-    runs = _swept_runs(case, mus) if method == "exact" else None
-    if runs is None:
-        return Sweep(simulate([with_friction_coefficient(case, float(mu)) for mu in mus], method, tol, errors))
-    sweep = SweptSweep(case, runs, tol)
+    swept_columns = BLOCK.sweep_friction(case, mus) if method == "exact" else None
+    if swept_columns is None:
+        return _sweep(case, [with_friction_coefficient(case, float(mu)) for mu in mus], method, tol, errors)
+    sweep = swept(case, swept_columns, tol)
     failure = sweep.first_failure()
     if failure is not None and errors == "raise":
         raise failure
     return sweep
 
 
-def _swept_runs(case: Case, mus: np.ndarray):
-    """The exact runs of ``case`` at each µ as columns; None where they have no such form (a
-    profile, Voellmy's law, a case the first integral refuses) or where computing them fails:
-    the values are then solved one by one, each failing alone."""
-    from .physics.swept import SweptRuns
+def _sweep(template: Case, cases: list, method: str, tol: float, errors: str):
+    """The :class:`~.sweeps.Sweep` of ``cases``, the values of ``template`` (a :class:`CaseError`
+    in place of a value the case refused)."""
+    from .sweeps import Sweep
 
-    try:
-        return SweptRuns.of(case.problem, mus)
-    except Exception as error:  # noqa: BLE001 - a bug met by one value: one by one, only that value fails
-        warnings.warn(f"the exact sweep as columns failed ({error!r}): solved value by value", RuntimeWarning, 3)
-        return None
+    settings, runs = Settings(tolerance=tol), []
+    solvable = [case for case in cases if not isinstance(case, CaseError)]
+    for start in range(0, len(solvable), BATCH):
+        runs.extend(BLOCK.runs([case.problem for case in solvable[start : start + BATCH]], method, settings))
+    runs, failures = iter(runs), {}
+    every = [case if isinstance(case, CaseError) else next(runs) for case in cases]
+    for row, (case, run) in enumerate(zip(cases, every)):
+        if isinstance(run, CaseError):
+            failures[row] = run
+        elif isinstance(run, Exception):
+            failures[row] = SimulationError.of(case, run)
+            if errors == "raise":
+                raise failures[row]
+    columns = RunColumns.of_runs([template if isinstance(case, CaseError) else case for case in cases], every)
+    return Sweep(columns, [None if isinstance(case, CaseError) else case for case in cases], tol, failures)
 
 
 def with_value(case: Case, key: str, value: float) -> Case:
@@ -171,17 +174,13 @@ def sweep(
     A value the case cannot take raises its :class:`CaseError`, or with ``errors="return"``
     stands in its result's place, as a :class:`SimulationError` of the engine does.
     """
-    from .sweeps import Sweep
-
     _check(method, errors)
-    cases, refused = [], {}
-    for index, value in enumerate(values):
+    cases = []
+    for value in values:
         try:
             cases.append(with_value(case, key, float(value)))
         except CaseError as error:
             if errors == "raise":
                 raise
-            refused[index] = error
-    results = iter(simulate(cases, method, tol, errors))
-    items = [refused[index] if index in refused else next(results) for index in range(len(refused) + len(cases))]
-    return Sweep(items)
+            cases.append(error)
+    return _sweep(case, cases, method, tol, errors)

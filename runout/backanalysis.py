@@ -183,7 +183,7 @@ def _quantity(kind: str, result: Result) -> float:
 
 def _offset(kind: str, result: Result) -> float:
     """The observed length minus the run-out L [m]: where its origin is, relative to the release."""
-    release_x, foot_x = result.run.release[0], result.run.foot[0]
+    release_x, foot_x = result.release[0], result.foot[0]
     return {"runout": 0.0, "stop_x": release_x, "past_foot": release_x - foot_x, "travel_angle_deg": 0.0}[kind]
 
 

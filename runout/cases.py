@@ -129,6 +129,9 @@ class CaseError(Exception):
         super().__init__(message)
         self.source, self.document, self.key, self.message = source, document, key, message
 
+    def __reduce__(self):
+        return type(self), (self.source, self.document, self.key, self.message), self.__dict__
+
     def __str__(self) -> str:
         where = [self.source]
         if self.document is not None:

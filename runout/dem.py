@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .physics.survey import MadeFromInputs
+
 INSTALL_HINT = "pip install 'runout[gis]'"
 #: Fewest intervals between samples: a profile needs at least 4 points.
 FEWEST_INTERVALS = 3
@@ -63,7 +65,7 @@ def _gis() -> None:
 
 
 @dataclass(frozen=True, eq=False)
-class MapPath:
+class MapPath(MadeFromInputs):
     """A path line on the map: vertices ``easting``, ``northing`` [m] and the distance along it.
 
     Beyond its last vertex the path goes on along its last segment, and before its first

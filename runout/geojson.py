@@ -34,8 +34,8 @@ def feature_collection(result, dt: float | None = None) -> dict:
     if map_path is None:
         raise ValueError(f"{result.case.name}: not a dem case: it has no map coordinates")
     features = [_path_feature(result)]
-    if result.run.released:
-        rows = ROWS if dt is None and math.isfinite(result.run.t_stop) else None  # unbounded: every step
+    if result.released:
+        rows = ROWS if dt is None and math.isfinite(result.t_stop) else None  # unbounded: every step
         _, history = result.time_history(dt, rows)
         features += _motion_features(result, history)
     features += _point_features(result)
@@ -89,7 +89,7 @@ def _path_feature(result) -> dict:
 def _motion_features(result, history) -> list[dict]:
     """One LineString per interval of the history (intervals of no time or no way left out)."""
     t, x, z, v, normal = history.t, history.x, history.z, history.v, history.N_over_W
-    flights = [(flight["takeoff"]["t"], flight["landing"]["t"]) for flight in result.run.flights]
+    flights = [(flight["takeoff"]["t"], flight["landing"]["t"]) for flight in result.flights]
     length, features = result.case.map_path.length, []
     for row in np.flatnonzero((np.diff(t) > 0.0) & (np.diff(x) != 0.0)):
         start, end = float(x[row]), float(x[row + 1])
@@ -117,8 +117,8 @@ def _motion_features(result, history) -> list[dict]:
 
 def _point_features(result) -> list[dict]:
     """Release, foot, each take-off and landing, each turn, and the stop (none if unbounded)."""
-    run = result.run
-    features = [_point(result, *run.release, "release", v=run.problem.release_speed)]
+    run = result
+    features = [_point(result, *run.release, "release", v=result.case.problem.release_speed)]
     if run.released:
         features.append(_point(result, *run.foot, "foot", v=run.v_foot, t=run.t_foot))
     for number, flight in enumerate(run.flights, start=1):
@@ -127,7 +127,7 @@ def _point_features(result) -> list[dict]:
                                t=takeoff["t"]))  # fmt: skip
         features.append(_point(result, landing["x"], landing["z"], "landing", flight=number, v=landing["v_in"],
                                v_normal=landing["v_normal"], v_out=landing["v_out"], t=landing["t"]))  # fmt: skip
-    for number, (x, z) in enumerate(getattr(run, "turns", ()), start=1):
+    for number, (x, z) in enumerate(getattr(result.run, "turns", ()), start=1):
         features.append(_point(result, x, z, "turn", reversal=number))
     if run.stop is not None:
         record = result.values()

@@ -22,6 +22,7 @@ import numpy as np
 
 from .api import _check, simulate_iter
 from .cases import Case, CaseError, with_values
+from .columns import RunColumns
 from .distributions import describe
 from .physics.curvature import Settings
 from .results import Result
@@ -137,26 +138,14 @@ _OUTCOME_NAMES = ("released", "reached_foot", "unbounded", "L", "H", "H_over_L",
                   "v_foot", "v_max", "reach_x")  # fmt: skip
 
 
-def _outcome(result: Result) -> tuple:
-    """The quantities of one run, in the order of ``_OUTCOME_NAMES``."""
-    run = result.run
-    length, height = run.L, run.H
-    stop = run.stop or (math.inf, math.nan)
-    reach = run.reach or ((math.inf if run.unbounded else math.nan), math.nan, math.nan)
-    return (
-        run.released,
-        run.reached_foot,
-        run.unbounded,
-        length,
-        height,
-        height / length if length > 0.0 else math.nan,
-        stop[0],
-        stop[1],
-        stop[0] - run.foot[0],
-        run.v_foot if run.reached_foot else math.nan,
-        run.v_max,
-        reach[0],
-    )
+def _outcomes(columns: RunColumns) -> dict[str, np.ndarray]:
+    """The quantities of the runs as the study counts them: an unbounded run-out stops and reaches
+    beyond every x (``inf``); ``v_foot`` of the runs that reach the foot."""
+    found = {name: columns.column(name) for name in _OUTCOME_NAMES}
+    for name in ("stop_x", "past_foot", "reach_x"):
+        found[name] = np.where(found["unbounded"], math.inf, found[name])
+    found["v_foot"] = np.where(found["reached_foot"], found["v_foot"], math.nan)
+    return found
 
 
 @dataclass(frozen=True)
@@ -175,8 +164,7 @@ class Study:
     def outcomes(self) -> dict[str, np.ndarray]:
         """Per sample: the summarised quantities (``nan`` where one does not exist, ``inf`` for no end),
         and ``released``, ``reached_foot``, ``unbounded``, ``H``, ``stop_z``."""
-        rows = [_outcome(result) for result in self.results]
-        return {name: np.array(column) for name, column in zip(_OUTCOME_NAMES, zip(*rows))}
+        return _outcomes(RunColumns.of_results(self.results))
 
     @property
     def samples(self) -> int:
@@ -210,7 +198,7 @@ class Study:
             "seed": self.seed,
             "lhs": self.lhs,
             "redrawn": self.redrawn,
-            "method": self.results[0].run.method,
+            "method": self.results[0].method,
             "uncertain": {key: describe(law) for key, law in self.case.uncertain},
             "released_fraction": float(np.mean(self.outcomes["released"])),
             "stats": self.statistics(),

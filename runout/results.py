@@ -1,55 +1,16 @@
-"""Results of a case: the physics run with where it came from, and its records (SPEC §2.2)."""
+"""Results of a case: a row of the run columns with the case it came from, and its records (SPEC §2.2)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .cases import Case
+from .columns import FLAGS, NUMBERS, WORDS, RunColumns
 from .physics import sphere
 from .physics.curvature import Settings
 from .physics.runout import Runout
-
-
-def motion(run: Runout) -> str:
-    """One word for what the block does."""
-    if not run.released:
-        return "no release"
-    if getattr(run, "end", None) in ("oscillating", "bouncing"):
-        return run.end
-    if run.unbounded:
-        return "unbounded"
-    return "runs out" if run.reached_foot else "stops on slope"
-
-
-def _point(point):
-    return None if point is None else {"x": point[0], "z": point[1]}
-
-
-def _stop(run: Runout, map_path):
-    """The stop ``{x, z}``; on a dem case's path also its ``easting``, ``northing`` [m] on the map."""
-    stop = _point(run.stop)
-    if stop is not None and map_path is not None:
-        easting, northing = map_path.position(stop["x"])
-        stop.update(easting=float(easting), northing=float(northing))
-    return stop
-
-
-def _reach(run: Runout):
-    """The reach ``{x, z, t}``: the furthest point downhill, before any slide back (SPEC §3.4)."""
-    reach = run.reach
-    return None if reach is None else {"x": reach[0], "z": reach[1], "t": reach[2]}
-
-
-def _past_foot(run: Runout):
-    """Horizontal distance from the foot to the stop [m], negative above the foot; None if unbounded."""
-    return None if run.stop is None else run.stop[0] - run.foot[0]
-
-
-def _degrees(angle):
-    return None if angle is None else math.degrees(angle)
 
 
 def json_ready(record: dict) -> dict:
@@ -91,25 +52,62 @@ def inputs(case: Case) -> dict:
     }
 
 
-@dataclass(frozen=True)
 class Result:
-    """The run-out of one case. Physics quantities read through: ``result.v_foot``, ``result.H_over_L``, …
+    """The run-out of one case: a view of one row of a batch's :class:`~.columns.RunColumns`.
 
-    ``values()`` and ``to_dict()`` give the contract's record; ``history()`` the time history.
+    Physics quantities read through: ``result.v_foot``, ``result.H_over_L``, ``result.stop``
+    (``(x, z)``), … as the model's result object names them. ``values()`` and ``to_dict()``
+    give the contract's record; ``history()`` the time history. A result pickles as its row
+    and its case; ``run``, the model's result object, is there in the process that computed it.
     """
 
-    case: Case
-    run: Runout
-    tolerance: float = Settings.tolerance  #: of the method of curvature, also for the history
+    def __init__(self, case: Case, columns: RunColumns, row: int = 0, tolerance: float = Settings.tolerance):
+        self.case, self.columns, self.row, self.tolerance = case, columns, row, tolerance
+
+    @classmethod
+    def of_run(cls, case: Case, run: Runout, tolerance: float = Settings.tolerance) -> Result:
+        """The result of one model result object ``run`` of ``case``."""
+        return cls(case, RunColumns.of_runs([case], [run]), 0, tolerance)
+
+    def __reduce__(self):
+        return Result, (self.case, self.columns.take([self.row]), 0, self.tolerance)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        return self.case == other.case and self.values() == other.values() and self.tolerance == other.tolerance
+
+    def __repr__(self) -> str:
+        return f"<Result {self.case.name!r}: {self.motion}>"
+
+    @property
+    def run(self) -> Runout | None:
+        """The model's result object (a :class:`~.physics.runout.Runout`) where this process has it."""
+        return self.columns.run(self.row, self.case)
 
     def __getattr__(self, name):
-        if name in ("case", "run", "tolerance") or name.startswith("_"):
+        if name in ("case", "columns", "row", "tolerance") or name.startswith("_"):
             raise AttributeError(name)
-        return getattr(self.run, name)
+        columns, row = self.columns, self.row
+        if name in POINT_NAMES:
+            return columns.point(POINT_NAMES[name], row)
+        if name == "travel_angle":
+            ratio = columns.value("H_over_L", row)
+            return None if ratio is None else math.atan(ratio)
+        if name == "flights":
+            return columns.flights[row]
+        if name == "reversals":
+            return int(columns.value(name, row))
+        if name in NUMBERS or name in FLAGS or name in WORDS:
+            return columns.value(name, row)
+        run = self.run
+        if run is None:
+            raise AttributeError(name)
+        return getattr(run, name)
 
     @property
     def motion(self) -> str:
-        return motion(self.run)
+        return self.columns.value("motion", self.row)
 
     @property
     def mu(self) -> float:
@@ -119,56 +117,7 @@ class Result:
     def values(self) -> dict:
         """Every key of the contract in SI units: floats as computed (``inf`` for an unbounded
         run-out), None where a value does not exist."""
-        run, problem, given = self.run, self.case.problem, inputs(self.case)
-        record = {
-            "name": self.case.name,
-            "source": self.case.source,
-            "document": self.case.document,
-            "track": self.case.track_kind,
-            "method": run.method,
-            "motion": self.motion,
-            "regime": run.regime,
-            "released": run.released,
-            "reached_foot": run.reached_foot,
-            "law": problem.friction.law,
-            "mu": given["mu"],
-            "xi": given["xi"],
-            "thickness": given["thickness"],
-            "curvature": problem.curvature,
-            "release_slope_deg": given["release_slope_deg"],
-            "v_foot": run.v_foot,
-            "v_max": run.v_max,
-            "t_foot": run.t_foot,
-            "t_stop": run.t_stop,
-            "s_curve": run.s_curve,
-            "s_flat": run.s_flat,
-            "unbounded": run.unbounded,
-            "H": run.H,
-            "L": run.L,
-            "H_over_L": run.H_over_L,
-            "travel_angle_deg": _degrees(run.travel_angle),
-            "heim_angle_deg": given["heim_angle_deg"],
-            "peak_amplification": run.peak_amplification,
-            "peak_N_over_W": run.peak_N_over_W,
-            "transition_slope_deg": given["transition_slope_deg"],
-            "transition": _point(run.transition_point),
-            "release": _point(run.release),
-            "foot": _point(run.foot),
-            "stop": _stop(run, self.case.map_path),
-            "past_foot": _past_foot(run),
-            "reach": _reach(run),
-            "reversals": run.reversals,
-            "flights": list(run.flights),
-            "ran_past_profile": run.ran_past_profile,
-            "smoothing_rms": given["smoothing_rms"],
-            "reading": getattr(problem.track, "reading", None),
-            "angular_acceleration_release": None,
-        }
-        if self.case.sphere_radius is not None:
-            radius, gravity = self.case.sphere_radius, problem.gravity
-            _, angular = sphere.accelerations(problem.release_slope, problem.friction.mu, radius, gravity)
-            record["angular_acceleration_release"] = float(angular)
-        return record
+        return self.columns.record(self.row, self.case.map_path)
 
     def to_dict(self) -> dict:
         """The object ``runout simulate --format json`` prints for this case."""
@@ -176,28 +125,7 @@ class Result:
 
     def sweep_values(self) -> dict:
         """One row of ``sweep-mu``: the value of µ and what it gives (SPEC §2.2)."""
-        run, mu = self.run, self.case.problem.friction.mu
-        ratio = run.H_over_L
-        return {
-            "name": self.case.name,
-            "mu": mu,
-            "phi_deg": inputs(self.case)["phi_deg"],
-            "released": run.released,
-            "motion": self.motion,
-            "reached_foot": run.reached_foot,
-            "unbounded": run.unbounded,
-            "H_over_L": ratio,
-            "heim_excess": None if ratio is None else ratio - mu,
-            "L": run.L,
-            "H": run.H,
-            "v_foot": run.v_foot,
-            "peak_amplification": run.peak_amplification,
-            "peak_N_over_W": run.peak_N_over_W,
-            "stop_x": None if run.stop is None else run.stop[0],
-            "reach_x": None if run.reach is None else run.reach[0],
-            "reversals": run.reversals,
-            "method": run.method,
-        }
+        return self.columns.sweep_record(self.row)
 
     def time_history(self, dt: float | None = None, rows: int | None = None):
         """The :class:`~.physics.history.History` by the method of curvature (whatever the method).
@@ -228,6 +156,10 @@ class Result:
         }
 
 
+#: Result's attributes that are points, as the model's result object names them, and their columns.
+POINT_NAMES = {"stop": "stop", "reach": "reach", "release": "release", "foot": "foot", "transition_point": "transition"}
+
+
 def template() -> Result:
     """A result with every key of the records (a block held at rest on a plane): the columns
     of a CSV file when no case gives a row."""
@@ -236,4 +168,4 @@ def template() -> Result:
     from .physics.tracks import PlaneTrack
 
     problem = Problem(PlaneTrack(0.1, 1.0), Coulomb(1.0))
-    return Result(Case("", "", None, "plane", problem), at_rest(problem, "curvature"))
+    return Result.of_run(Case("", "", None, "plane", problem), at_rest(problem, "curvature"))

@@ -157,7 +157,7 @@ def test_random_documents_never_raise_anything_but_a_case_error(document):
         assert str(error).startswith("fuzz.yaml: document 1")
         return
     for result in (simulate_curvature(case.problem)[0], simulate_exact(case.problem)):
-        assert Result(case, result).to_dict()["name"] == case.name
+        assert Result.of_run(case, result).to_dict()["name"] == case.name
 
 
 @settings(max_examples=40, deadline=None)
@@ -193,7 +193,7 @@ def test_random_valid_cases_give_finite_ordered_results(document):
     except CaseError:
         return  # a spiral whose size is out of range is refused, with its reason
     result, _ = simulate_curvature(case.problem)
-    record = Result(case, result).to_dict()
+    record = Result.of_run(case, result).to_dict()
     for key, value in numbers(record):
         assert math.isfinite(value), key
     if not result.released:

@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 import runout
-import runout.api
+import runout.models
 from runout.cli import main
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
@@ -24,7 +24,7 @@ def case_with_mu(mu):
 @pytest.fixture
 def fragile_batches(monkeypatch):
     """solve_curvature fails for any batch holding the fragile case, by calling ``failure["raise"]``."""
-    real = runout.api.solve_curvature
+    real = runout.models.solve_curvature
 
     def overflow():
         raise FloatingPointError("overflow in the integrator")
@@ -36,7 +36,7 @@ def fragile_batches(monkeypatch):
             failure["raise"]()
         return real(problems, settings)
 
-    monkeypatch.setattr(runout.api, "solve_curvature", solve)
+    monkeypatch.setattr(runout.models, "solve_curvature", solve)
     return failure
 
 

@@ -53,7 +53,7 @@ def test_an_exact_sweep_has_the_records_of_its_cases_one_by_one(name, v0):
     if v0:
         case = runout.case_from_dict({**document, "release": {**document.get("release", {}), "v0": v0}})
     swept = runout.sweep_mu(case, MUS, method="exact")
-    assert isinstance(swept, sweeps.SweptSweep)
+    assert swept.columns.runs is None  # computed as columns, no run per value
     for mine, theirs in zip(swept, one_by_one(case, MUS), strict=True):
         assert_same_record(mine.to_dict(), theirs.to_dict())
         assert mine.case.problem.friction.mu == theirs.case.problem.friction.mu
@@ -82,7 +82,7 @@ def test_the_columns_cover_every_number_and_flag_of_a_record():
     numbers = {key for key, value in keys if isinstance(value, (int, float)) and not isinstance(value, bool)}
     flags = {key for key, value in keys if isinstance(value, bool)}
     assert numbers - {"document"} <= set(sweeps.NUMBERS) and flags == set(sweeps.FLAGS)
-    assert set(sweeps.INPUTS) == set(runout.results.inputs(read("profile-counter-slope")))
+    assert set(runout.columns.INPUT_NUMBERS) == set(runout.results.inputs(read("profile-counter-slope")))
     with pytest.raises(KeyError, match="one of mu, phi_deg"):
         runout.sweep_mu(read("example2-frictional-spiral"), [0.3]).column("motion")
 
@@ -132,7 +132,7 @@ def test_a_value_the_first_integral_fails_fails_alone(monkeypatch):
 def test_cases_without_a_swept_form_are_solved_one_by_one():
     profile, voellmy = read("profile-counter-slope"), read("voellmy-rock-avalanche")
     swept = runout.sweep_mu(profile, [0.3, 0.5], method="exact", errors="return")
-    assert not isinstance(swept, sweeps.SweptSweep)
+    assert swept.columns.runs is not None
     assert [str(item) if isinstance(item, Exception) else item.L for item in swept] == [
         str(item) if isinstance(item, Exception) else item.L for item in one_by_one(profile, [0.3, 0.5])
     ]
@@ -188,13 +188,13 @@ def test_the_inputs_of_a_value_that_failed_are_in_its_columns(monkeypatch):
     assert np.isnan(swept.column("L")[0]) and not swept.column("reached_foot")[0]
 
 
-def test_the_records_of_a_sweep_are_read_once_for_all_its_columns(monkeypatch):
+def test_the_columns_of_a_sweep_are_read_without_its_records(monkeypatch):
     swept, made = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.2, 0.3]), []
     values = runout.Result.values
     monkeypatch.setattr(runout.Result, "values", lambda result: made.append(1) or values(result))
     for key in sweeps.NUMBERS:
         swept.column(key)
-    assert len(made) == 3
+    assert made == []  # the columns are the batch's arrays: no record is made
 
 
 def test_a_value_whose_peaks_fail_fails_alone_when_read(monkeypatch):
@@ -217,4 +217,4 @@ def test_a_bug_in_the_columns_warns_and_solves_the_values_one_by_one(monkeypatch
     monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, lambda lanes: 1 / 0))
     with pytest.warns(RuntimeWarning, match="ZeroDivisionError"):
         swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.9], method="exact")
-    assert not isinstance(swept, sweeps.SweptSweep) and swept.column("reached_foot").tolist() == [True, False]
+    assert swept.columns.runs is not None and swept.column("reached_foot").tolist() == [True, False]

@@ -26,11 +26,11 @@ from functools import cached_property
 
 import numpy as np
 
-from .survey import COLLINEAR_TURN, LEVEL_SLOPE, SAME_POINT, check_points, level_point, next_corner
+from .survey import COLLINEAR_TURN, LEVEL_SLOPE, SAME_POINT, MadeFromInputs, check_points, level_point, next_corner
 
 
 @dataclass(frozen=True, eq=False)
-class PolylineGround:
+class PolylineGround(MadeFromInputs):
     """Planes between surveyed points; ``s`` is the arc length from the first point [m]."""
 
     x: np.ndarray  #: horizontal positions of the vertices [m], strictly increasing: survey points, or fitted

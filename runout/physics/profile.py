@@ -27,7 +27,7 @@ from functools import cache, cached_property
 
 import numpy as np
 
-from .survey import check_points, level_point, next_corner
+from .survey import MadeFromInputs, check_points, level_point, next_corner
 
 #: Nodes of the arc-length representation: at least this many over the profile ...
 NODES = 4000
@@ -96,7 +96,7 @@ def _fit(x, z, smoothing):
 
 
 @dataclass(frozen=True, eq=False)
-class SplineGround:
+class SplineGround(MadeFromInputs):
     """A smoothing spline fitted to surveyed points; ``s`` is the arc length from the first point [m]."""
 
     x: np.ndarray  #: surveyed horizontal positions [m], strictly increasing

@@ -113,18 +113,19 @@ class Runout:
     reversals: int = 0  #: direction changes (profiles)
     flights: tuple = ()  #: flights after lift-off (profiles), dicts of take-off and landing
     ran_past_profile: bool = False  #: the block ran beyond the last surveyed point (profiles)
+    end: str = ""  #: how a profile's run ended (:class:`~.profile_motion.ProfileRunout`); "" on a one-way track
 
     @property
     def released(self) -> bool:
         """Whether the block moved at all."""
         return self.problem.released
 
-    @property
+    @cached_property
     def release(self) -> tuple[float, float]:
         x, z = self.problem.track.position(0.0)
         return float(x), float(z)
 
-    @property
+    @cached_property
     def foot(self) -> tuple[float, float]:
         x, z = self.problem.track.position(self.problem.track.length)
         return float(x), float(z)
@@ -134,7 +135,7 @@ class Runout:
         """Run-out without end: the block reaches a frictionless flat."""
         return self.s_flat is not None and math.isinf(self.s_flat)
 
-    @property
+    @cached_property
     def stop(self) -> tuple[float, float] | None:
         """Where the block comes to rest; None if it never does."""
         if not self.released:
@@ -154,7 +155,7 @@ class Runout:
         stop = self.stop
         return None if stop is None else (*stop, self.t_stop if self.released else 0.0)
 
-    @property
+    @cached_property
     def _travel_on_curve(self) -> tuple[float, float]:
         """``(Δx, Δz)`` from the release to the end of the curved part travelled [m]."""
         dx, dz = self.problem.track.displacement(self.s_curve)
@@ -199,7 +200,7 @@ class Runout:
         """``atan(3.5 µ)`` [rad] (1.15)."""
         return float(sphere.transition_slope(self.problem.friction.mu))
 
-    @property
+    @cached_property
     def transition_point(self) -> tuple[float, float] | None:
         """Where the mass passes the transition slope, if it does."""
         if not self.released:

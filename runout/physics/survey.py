@@ -17,6 +17,7 @@ and the foot (:func:`level_point`).
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from typing import Protocol
 
 import numpy as np
@@ -38,6 +39,38 @@ WIGGLE_REACH = 50.0
 LEVEL_SLOPE = math.radians(0.1)
 #: Points closer than this share of the survey's length (or 1 m) are the same point.
 SAME_POINT = 1e-9
+
+
+class MadeFromInputs:
+    """A ground line (a frozen dataclass) that is what its fields make of it: it pickles as its
+    fields (its fitted line and its tables are computed again where it is read), and equals one
+    made from the same fields."""
+
+    def _inputs(self) -> tuple:
+        return tuple(getattr(self, field.name) for field in fields(self))
+
+    def __reduce__(self):
+        return type(self), self._inputs()
+
+    def __eq__(self, other) -> bool:
+        return type(other) is type(self) and _same_inputs(self._inputs(), other._inputs())
+
+    def __hash__(self) -> int:
+        return hash((type(self), _hashable(self._inputs())))
+
+
+def _same_inputs(a, b) -> bool:
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same_inputs(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.array_equal(a, b)
+    return a == b
+
+
+def _hashable(value):
+    if isinstance(value, tuple):
+        return tuple(_hashable(item) for item in value)
+    return value.tobytes() if isinstance(value, np.ndarray) else value
 
 
 class SurveyGround(Protocol):

@@ -118,22 +118,6 @@ class SweptRuns:
         dx = self._travel_on_curve[0]
         return np.where(self.reached_foot, dx + self.s_flat, dx)
 
-    @cached_property
-    def H_over_L(self) -> np.ndarray:
-        """Heim's ratio (2.9), NaN where :attr:`.Runout.H_over_L` is None."""
-        moved = self.released & (self.L != 0.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(moved, self.H / np.where(moved, self.L, 1.0), np.nan)
-
-    @cached_property
-    def past_foot(self) -> np.ndarray:
-        """Horizontal distance from the foot to the stop [m], negative above the foot; NaN if
-        unbounded (as a result's ``past_foot``: the stop's x less the foot's)."""
-        track = self.problem.track
-        foot_x, stop_x = float(track.position(track.length)[0]), track.position(self.s_curve)[0]
-        stop_x = np.where(self.reached_foot, foot_x + self.s_flat, stop_x)
-        return np.where(self.unbounded, np.nan, stop_x - foot_x)
-
     def run(self, lane: int, problem: Problem) -> Runout | Exception:
         """The :class:`~.runout.Runout` of the value ``lane``, whose problem is ``problem``
         (an exception in place of a failed one)."""
