@@ -77,17 +77,17 @@ def inputs(case: Case) -> dict:
     """What the records of ``case`` say of its input, whatever its result: µ and its angle (the
     sweep's ``phi_deg``, Heim's ``heim_angle_deg``), the release slope, Voellmy's ξ and h, the
     sphere's transition slope (1.15) and a profile's smoothing."""
-    problem, mu = case.problem, case.problem.friction.mu
+    from .physics.registry import inputs as own_inputs  # not for `import runout`: startup counts
+
+    mu = case.problem.friction.mu
     angle = math.degrees(math.atan(mu))
     return {
         "mu": mu,
         "phi_deg": angle,
         "heim_angle_deg": angle,
         "release_slope_deg": release_slope_deg(case),
-        "xi": getattr(problem.friction, "xi", None),
-        "thickness": getattr(problem.friction, "thickness", None),
         "transition_slope_deg": math.degrees(float(sphere.transition_slope(mu))),
-        "smoothing_rms": getattr(problem.track, "smoothing_rms", None),
+        **own_inputs(case.problem),
     }
 
 

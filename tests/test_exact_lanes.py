@@ -21,7 +21,7 @@ from test_exact import frictional_circle_speed_squared
 
 import runout
 from runout.api import with_friction_coefficient
-from runout.physics import exact, exact_lanes
+from runout.physics import exact, exact_lanes, registry
 from runout.physics.exact import simulate_exact
 from runout.physics.exact_lanes import (
     AmplificationPeak,
@@ -290,7 +290,8 @@ def test_a_group_that_fails_is_solved_again_one_problem_at_a_time(monkeypatch):
             raise RuntimeError("a bug met by one lane")
         return solve_spirals(group)
 
-    monkeypatch.setitem(exact_lanes.LANE_SOLVERS, SpiralTrack, fragile)
+    spiral = registry.FAMILIES[SpiralTrack]
+    monkeypatch.setitem(registry.FAMILIES, SpiralTrack, dataclasses.replace(spiral, exact_lanes=fragile))
     runs = solve_exact(problems)
     assert calls == [4, 1, 1, 1, 1]
     assert isinstance(runs[2], RuntimeError)

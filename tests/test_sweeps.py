@@ -5,6 +5,7 @@ An exact µ sweep on a spiral or a plane is computed as columns, without a probl
 for key, whatever the motion (unbounded at µ = 0, stopped on the slope, held at rest).
 """
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,7 +17,8 @@ from numpy.testing import assert_allclose
 import runout
 from runout import sweeps
 from runout.api import with_friction_coefficient
-from runout.physics import exact_lanes
+from runout.physics import exact_lanes, registry
+from runout.physics.tracks import SpiralTrack
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 #: µ from frictionless to held at rest, through tan β0 = 1 (a creeping stop) on the Example 2 spiral
@@ -115,7 +117,8 @@ def break_the_motion(monkeypatch, name: str, lane: int):
         motion[name][lane] = math.nan
         return motion, peaks
 
-    monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, broken))
+    spiral = registry.FAMILIES[SpiralTrack]
+    monkeypatch.setitem(registry.FAMILIES, spiral.track, dataclasses.replace(spiral, swept=(spiral.swept[0], broken)))
 
 
 def test_a_value_the_first_integral_fails_fails_alone(monkeypatch):
@@ -214,7 +217,10 @@ def test_a_value_whose_peaks_fail_fails_alone_when_read(monkeypatch):
 
 
 def test_a_bug_in_the_columns_warns_and_solves_the_values_one_by_one(monkeypatch):
-    monkeypatch.setitem(exact_lanes.SWEPT, exact_lanes.SpiralTrack, (exact_lanes.SpiralIntegrals, lambda lanes: 1 / 0))
+    spiral = registry.FAMILIES[SpiralTrack]
+    monkeypatch.setitem(
+        registry.FAMILIES, spiral.track, dataclasses.replace(spiral, swept=(spiral.swept[0], lambda lanes: 1 / 0))
+    )
     with pytest.warns(RuntimeWarning, match="ZeroDivisionError"):
         swept = runout.sweep_mu(read("example2-frictional-spiral"), [0.1, 0.9], method="exact")
     assert not isinstance(swept, sweeps.SweptSweep) and swept.column("reached_foot").tolist() == [True, False]

@@ -25,13 +25,11 @@ from functools import cache, cached_property
 import numpy as np
 
 from .friction import Coulomb
-from .profile_exact import solve_profile_exact
-from .profile_motion import ProfileTrack
 from .roots import bracketed_maximum, bracketed_root
 from .runout import Problem, Runout, at_rest, finish
 from .spiral import expm1_ratio
-from .tracks import PlaneTrack, SpiralTrack
-from .voellmy import Voellmy, incline_speed_squared, incline_time, stopping_distance
+from .tracks import SpiralTrack
+from .voellmy import incline_speed_squared, incline_time, stopping_distance
 
 
 @cache
@@ -192,7 +190,8 @@ def creep(slope_excess, release_slope, mu, release_radius, gravity) -> dict:
     }
 
 
-def _solve_spiral(problem: Problem) -> Runout:
+def solve_spiral(problem: Problem) -> Runout:
+    """A released Coulomb problem on a log-spiral by the first integral (module docstring)."""
     track = problem.track
     excess = track.release_slope - math.atan(problem.friction.mu)
     if problem.release_speed == 0.0 and excess < CREEP:
@@ -235,7 +234,8 @@ def _solve_spiral(problem: Problem) -> Runout:
     )
 
 
-def _solve_plane(problem: Problem) -> Runout:
+def solve_plane(problem: Problem) -> Runout:
+    """A released Coulomb problem on a planar incline: constant acceleration, in closed form."""
     track, g, v0 = problem.track, problem.gravity, problem.release_speed
     beta, length = track.slope_angle, track.length
     acceleration = g * (math.sin(beta) - problem.friction.mu * math.cos(beta))
@@ -264,7 +264,7 @@ def _plane_result(problem: Problem, reached_foot: bool, v_end: float, t_end: flo
     )
 
 
-def _solve_plane_voellmy(problem: Problem) -> Runout:
+def solve_plane_voellmy(problem: Problem) -> Runout:
     """Voellmy's law on a plane in closed form (SPEC §3.2): ``v² = v_t² + (v0² − v_t²) e^{−2gs/ξh}``."""
     track, g, v0, law = problem.track, problem.gravity, problem.release_speed, problem.friction
     beta, length, drag = track.slope_angle, track.length, law.drag_length
@@ -274,43 +274,37 @@ def _solve_plane_voellmy(problem: Problem) -> Runout:
     return _plane_result(problem, reached_foot, v_end, incline_time(v0, v_end, beta, law.mu, drag, g), stop_distance)
 
 
-#: The exact solver of each track family that has one (Coulomb friction); a (family, law) pair
-#: for another law with a closed form there.
-SOLVERS = {
-    SpiralTrack: _solve_spiral,
-    PlaneTrack: _solve_plane,
-    ProfileTrack: solve_profile_exact,
-    (PlaneTrack, Voellmy): _solve_plane_voellmy,
-}
-#: Families whose first integral is also written without the curvature term.
-WITHOUT_CURVATURE = (PlaneTrack, ProfileTrack)
-
-
-def exact_solver(problem: Problem, solvers: dict):
-    """The solver in ``solvers`` (by track family) for ``problem``.
+def exact_solver(problem: Problem, lockstep: bool = False):
+    """The exact solver for ``problem`` from the registry (:mod:`.registry`): the one of its law
+    on its family (a :attr:`~.registry.Law.closed_forms`), else its family's for Coulomb
+    friction; the lockstep one (many problems at once) if ``lockstep``.
 
     Raises ``ValueError`` unless the basal law is Coulomb's, exactly (a subclass adds
     physics the first integral does not have), the normal force has its curvature term on a
     curved track, and the track's family has a solver.
     """
-    pair = (type(problem.track), type(problem.friction))
-    if pair in solvers:
-        return solvers[pair]
+    from .registry import FAMILIES, family_of, law_of  # the registry imports this module
+
+    law, family = law_of(problem.friction), family_of(problem.track)
+    closed_form = None if law is None else law.closed_forms.get(type(problem.track))
+    if closed_form is not None:
+        return closed_form[lockstep]
     if type(problem.friction) is not Coulomb:
-        law = type(problem.friction).__name__
+        name = type(problem.friction).__name__
         raise ValueError(
-            f"--method exact needs Coulomb friction, or Voellmy's on a plane; this case has {law} friction"
+            f"--method exact needs Coulomb friction, or Voellmy's on a plane; this case has {name} friction"
             f" on a {_family(problem.track)} track: use the integrator"
         )
-    if not problem.curvature and type(problem.track) not in WITHOUT_CURVATURE:
+    if not problem.curvature and not (family is not None and family.exact_without_curvature):
         raise ValueError(
             f"--method exact on a {_family(problem.track)} track is written with the curvature term:"
             " for curvature: false use the integrator"
         )
-    solver = solvers.get(type(problem.track))
+    solver = None if family is None else family.exact_lanes if lockstep else family.exact
     if solver is None:
+        *others, last = [family.name for family in FAMILIES.values() if family.exact is not None]
         raise ValueError(
-            f"--method exact is available for spiral, plane and profile tracks, not {type(problem.track).__name__}"
+            f"--method exact is available for {', '.join(others)} and {last} tracks, not {type(problem.track).__name__}"
         )
     return solver
 
@@ -328,4 +322,4 @@ def simulate_exact(problem: Problem) -> Runout:
     """
     if not problem.released:
         return at_rest(problem, "exact")
-    return exact_solver(problem, SOLVERS)(problem)
+    return exact_solver(problem)(problem)

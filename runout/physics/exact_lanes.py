@@ -38,13 +38,10 @@ from functools import cache, cached_property
 
 import numpy as np
 
-from .exact import CREEP, SOLVERS, creep, exact_solver, half_time_nodes
+from .exact import CREEP, creep, exact_solver, half_time_nodes, solve_plane_voellmy
 from .profile_exact import solve_profile_exact
-from .profile_motion import ProfileTrack
 from .runout import at_rest, finish
 from .spiral import NEGLIGIBLE_K
-from .tracks import PlaneTrack, SpiralTrack
-from .voellmy import Voellmy
 
 #: Nodes × lanes of a quadrature evaluated in one array at most: arrays of up to 100 kB stay in
 #: cache (the integrand on 1000 lanes × 21 nodes took 0.53 ms in one array, 0.40 ms in two; the
@@ -685,17 +682,9 @@ def solve_profiles(problems) -> list:
     return [solve_profile_exact(problem) for problem in problems]
 
 
-#: The lockstep exact solver of each track family that has one.
-LANE_SOLVERS = {
-    SpiralTrack: solve_spirals,
-    PlaneTrack: solve_planes,
-    ProfileTrack: solve_profiles,
-    (PlaneTrack, Voellmy): lambda problems: [SOLVERS[PlaneTrack, Voellmy](problem) for problem in problems],
-}
-
-
-#: The lanes and their columns of each track family whose µ sweeps need no problem per value.
-SWEPT = {SpiralTrack: (SpiralIntegrals, spiral_columns), PlaneTrack: (PlaneMotions, plane_columns)}
+def solve_planes_voellmy(problems) -> list:
+    """Released Voellmy problems on planar inclines, one by one in closed form: a :class:`~.runout.Runout` each."""
+    return [solve_plane_voellmy(problem) for problem in problems]
 
 
 def swept_columns(problem, mu):
@@ -705,21 +694,23 @@ def swept_columns(problem, mu):
 
     None too for a problem the first integral cannot solve (:func:`~.exact.exact_solver` says why).
     """
+    from .registry import family_of  # the registry imports this module
+
     try:
-        solver = exact_solver(problem, LANE_SOLVERS)
+        solver = exact_solver(problem, lockstep=True)
     except ValueError:
         return None
-    family = SWEPT.get(type(problem.track))
-    if family is None or solver not in (solve_spirals, solve_planes):  # a profile, Voellmy's law on a plane
+    family = family_of(problem.track)
+    if family is None or family.swept is None or solver is not family.exact_lanes:  # a law's closed form
         return None
-    lanes, columns = family
+    lanes, columns = family.swept
     return columns(lanes.swept(problem, mu))
 
 
 def solve_exact(problems) -> list:
     """Run-out of many problems by the exact first integral, in lockstep, results in input order.
 
-    Problems are grouped by track family (:data:`LANE_SOLVERS`); one that cannot be solved
+    Problems are grouped by solver (:func:`~.exact.exact_solver`, from the registry); one that cannot be solved
     exactly (another basal law, no curvature term, a family without an exact solver) or that
     fails has an exception in its place, and the others keep their results.
     """
@@ -727,7 +718,7 @@ def solve_exact(problems) -> list:
     for index, problem in enumerate(problems):
         try:
             if problem.released:
-                groups.setdefault(exact_solver(problem, LANE_SOLVERS), []).append(index)
+                groups.setdefault(exact_solver(problem, lockstep=True), []).append(index)
             else:
                 results[index] = at_rest(problem, "exact")
         except Exception as error:  # noqa: BLE001 - one problem's failure is its own result

@@ -641,5 +641,3 @@ class ProfileRunout(Runout):
 
 #: Ends of a run at which the block has no rest point: the caps on reversals and on flights in a row.
 ENDLESS = ("oscillating", "bouncing")
-
-ProfileTrack.solve = staticmethod(solve_profiles)  # a family with a motion of its own (see runout.solve_curvature)

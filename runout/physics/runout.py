@@ -252,15 +252,17 @@ def _lane_ready(problem: Problem) -> bool:
 def solve_curvature(problems, settings: Settings = Settings(), record: bool = False):
     """Run-out of many problems at once by the method of curvature (§8), in lockstep.
 
-    Problems whose track family brings a motion of its own (``Track.solve``: a profile,
-    where the block moves both ways and flies) are solved by it, in lockstep within the
-    family; the others go down their track to its foot together (:func:`solve_one_way`).
-    Returns the results in order; the lanes and the outcome are those of the one-way
-    problems (see there).
+    Problems whose track family brings a motion of its own (:attr:`.registry.Family.motion`:
+    a profile, where the block moves both ways and flies) are solved by it, in lockstep
+    within the family; the others go down their track to its foot together
+    (:func:`solve_one_way`). Returns the results in order; the lanes and the outcome are
+    those of the one-way problems (see there).
     """
+    from .registry import own_motion  # the registry imports the families, which import this module
+
     own = {}
     for index, problem in enumerate(problems):
-        solver = getattr(type(problem.track), "solve", None)
+        solver = own_motion(problem.track)
         if solver is not None:
             own.setdefault(solver, []).append(index)
     if not own:
