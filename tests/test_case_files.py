@@ -168,16 +168,16 @@ def test_a_release_above_p1_of_a_polar_fit_is_refused(tmp_path):
 
 
 def test_a_bug_in_reading_one_case_costs_only_that_case(tmp_path, monkeypatch):
-    import runout.cases
+    import runout.cases.case
 
-    real = runout.cases.build_case
+    real = runout.cases.case.build_case
 
     def fragile(document, source, index, default_name):
         if index == 1:
             raise OverflowError("math range error")
         return real(document, source, index, default_name)
 
-    monkeypatch.setattr(runout.cases, "build_case", fragile)
+    monkeypatch.setattr(runout.cases.case, "build_case", fragile)
     result, records, path = simulate(tmp_path, GOOD + "---\n" + GOOD)
     assert result.exit_code == 1
     assert [record["document"] for record in records] == [2]
