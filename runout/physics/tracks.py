@@ -84,6 +84,24 @@ class SpiralTrack:
             np.array([track.spiral.k for track in tracks], dtype=float),
         )
 
+    @classmethod
+    def released_at(cls, spiral: LogSpiral, thetas) -> list[SpiralTrack]:
+        """Tracks of ``spiral`` released at each polar angle of ``thetas`` [rad], with their release
+        slope, release radius of curvature and length computed for all of them at once."""
+        thetas = np.asarray(thetas, dtype=float)
+        with np.errstate(over="ignore"):  # a size too large to compute is inf: the readers refuse it
+            columns = (
+                spiral.slope(thetas),
+                spiral.curvature_radius(thetas),
+                spiral.arc_length(thetas, spiral.foot_theta),
+            )
+        tracks = []
+        for theta, slope, radius, length in zip(thetas.tolist(), *(column.tolist() for column in columns)):
+            track = cls(spiral, theta)
+            track.__dict__.update(release_slope=slope, release_radius_of_curvature=radius, length=length)  # cached
+            tracks.append(track)
+        return tracks
+
     @cached_property
     def release_slope(self) -> float:
         """Slope at the release [rad] (3.3)."""
