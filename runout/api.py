@@ -174,14 +174,16 @@ def sweep(
     from .sweeps import Sweep
 
     _check(method, errors)
+    from .parameters import cases_at  # not for `import runout`: startup counts
+
     cases, refused = [], {}
-    for index, value in enumerate(values):
-        try:
-            cases.append(with_value(case, key, float(value)))
-        except CaseError as error:
+    for index, item in enumerate(cases_at(case, {key: [float(value) for value in values]})):
+        if isinstance(item, CaseError):
             if errors == "raise":
-                raise
-            refused[index] = error
+                raise item
+            refused[index] = item
+        else:
+            cases.append(item)
     results = iter(simulate(cases, method, tol, errors))
     items = [refused[index] if index in refused else next(results) for index in range(len(refused) + len(cases))]
     return Sweep(items)

@@ -23,9 +23,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .api import _check, simulate, with_value
-from .cases import Case
+from .api import _check, simulate
+from .cases import Case, CaseError
+from .parameters import cases_at
 from .physics.curvature import Settings
+from .physics.registry import law_of
 from .results import Result, json_ready
 
 #: What can be observed, and its unit.
@@ -112,7 +114,8 @@ class Parameter:
             held_above = problem.release_speed == 0.0 and problem.release_slope < 0.5 * math.pi
             return cls("mu", 0.0, problem.release_slope if held_above else 0.5 * math.pi)
         if name == "xi":
-            if problem.friction.law != "voellmy":
+            law = law_of(problem.friction)
+            if law is None or "xi" not in law.inputs:
                 raise ValueError(
                     f"solving for xi needs Voellmy's law (friction with xi and thickness); the case's law is "
                     f"{problem.friction.law}"
@@ -312,8 +315,11 @@ class _Goal:
 
 def _runs(case: Case, parameter: Parameter, points, method: str, tol: float) -> list[Result]:
     """The case at each point ``p``, in lockstep."""
-    key = f"friction.{parameter.name}"
-    return simulate([with_value(case, key, float(value)) for value in parameter.value(points)], method, tol)
+    cases = cases_at(case, {f"friction.{parameter.name}": parameter.value(points)})
+    refused = next((item for item in cases if isinstance(item, CaseError)), None)
+    if refused is not None:
+        raise refused
+    return simulate(cases, method, tol)
 
 
 def back_analyse(

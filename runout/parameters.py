@@ -16,11 +16,13 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from .cases import Case, CaseError, with_values
-from .cases.checks import LARGEST_LENGTH, LARGEST_SPEED, POSITIVE, Invalid, number
+from .cases.checks import LARGEST_LENGTH, LARGEST_SPEED, POSITIVE, Invalid, number, within
 from .cases.editing import substitute
 from .cases.schema import KINDS
-from .cases.spirals import check_spiral_scale, release_theta
+from .cases.spirals import check_spiral_scale, release_theta, spiral_scale_fits
 from .physics.registry import law_of
 from .physics.tracks import SpiralTrack
 
@@ -60,33 +62,36 @@ def _law_has(name: str) -> Callable[[Case], bool]:
 
 def _unchecked(case: Case) -> bool:
     """Whether the case's track kind has no check of the whole problem (a surveyed ground's release has one)."""
-    return KINDS[case.track_kind].check is None
+    kind = KINDS.get(case.track_kind)
+    return kind is not None and kind.check is None
 
 
 def _spiral_releases(case: Case, slopes: list) -> list:
     """The tracks released where the slope of the case's spiral is each of ``slopes`` [°] (3.3),
-    checked as its reader checks them, built at once (:meth:`~.physics.tracks.SpiralTrack.released_at`)."""
-    spiral, kind, found = case.problem.track.spiral, case.track_kind, []
-    for slope in slopes:
-        try:
-            found.append(release_theta({"slope_deg": slope}, spiral, kind, None))
-        except Invalid as error:
-            found.append(error)
-    thetas = [theta for theta in found if not isinstance(theta, Invalid)]
-    tracks = iter(SpiralTrack.released_at(spiral, thetas))
-    changes = []
-    for slope, theta in zip(slopes, found):
-        if isinstance(theta, Invalid):
-            changes.append(theta)
-            continue
-        track = next(tracks)
-        try:
-            check_spiral_scale(track, kind)
-        except Invalid as error:
-            changes.append(error)
-            continue
-        changes.append({"problem": {"track": track}, "case": {"release_slope_deg": slope}})
-    return changes
+    checked as its reader checks them, all at once; one the checks refuse goes to the reader
+    (:func:`_one_release`), for its message."""
+    spiral = case.problem.track.spiral
+    slopes = np.asarray(slopes, dtype=float)
+    thetas = spiral.theta_at_slope(np.radians(slopes))
+    released = spiral.slope(thetas)
+    fits = (released > 0.0) & (released <= 0.5 * math.pi + 1e-12)  # LogSpiral.check_release
+    fits[fits] = spiral_scale_fits(spiral, thetas[fits])
+    tracks = iter(SpiralTrack.released_at(spiral, thetas[fits]))
+    return [
+        {"problem": {"track": next(tracks)}, "case": {"release_slope_deg": slope}} if fit else _one_release(case, slope)
+        for slope, fit in zip(slopes.tolist(), fits.tolist())
+    ]
+
+
+def _one_release(case: Case, slope: float) -> dict | Invalid:
+    """The changes of a release at ``slope`` [°] on the case's spiral, or why it is refused, as its reader says."""
+    spiral, kind = case.problem.track.spiral, case.track_kind
+    try:
+        track = SpiralTrack(spiral, release_theta({"slope_deg": slope}, spiral, kind, None))
+        check_spiral_scale(track, kind)
+    except Invalid as error:
+        return error
+    return {"problem": {"track": track}, "case": {"release_slope_deg": slope}}
 
 
 #: The paths, in the order a case file's checks meet their keys (the release speed before its slope).
@@ -159,14 +164,20 @@ def _changes(case: Case, path: ParameterPath, values: list) -> list:
     """The changes of ``path`` at each value (:attr:`ParameterPath.changes`), an :class:`Invalid` where the
     value fails its check."""
     *parents, leaf = path.key.split(".")
-    checked = []
-    for value in values:
-        try:
-            checked.append(number({leaf: value}, leaf, ".".join(parents), **path.bounds))
-        except Invalid as error:
-            checked.append(error)
+    fits = within(values, **path.bounds).tolist()
+    checked = [
+        value if fit else _checked(value, leaf, ".".join(parents), path.bounds) for value, fit in zip(values, fits)
+    ]
     found = iter(path.changes(case, [value for value in checked if not isinstance(value, Invalid)]))
     return [value if isinstance(value, Invalid) else next(found) for value in checked]
+
+
+def _checked(value: float, leaf: str, where: str, bounds: dict) -> float | Invalid:
+    """``value`` as :func:`~.cases.checks.number` takes it, or its :class:`Invalid`."""
+    try:
+        return number({leaf: value}, leaf, where, **bounds)
+    except Invalid as error:
+        return error
 
 
 def _case(case: Case, values: dict, changes: list) -> Case | CaseError:

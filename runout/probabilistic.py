@@ -21,8 +21,9 @@ from statistics import NormalDist
 import numpy as np
 
 from .api import _check, simulate_iter
-from .cases import Case, CaseError, with_values
+from .cases import Case, CaseError
 from .distributions import describe
+from .parameters import cases_at
 from .physics.curvature import Settings
 from .results import Result
 
@@ -112,15 +113,15 @@ def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
     base = dataclasses.replace(case, mapping=plain, uncertain=())
     rng = np.random.default_rng(seed)
     values = _draws(distributions, _uniforms(samples, len(keys), rng, lhs))
-    cases, pending, redrawn = [None] * samples, range(samples), 0
+    cases, pending, redrawn = [None] * samples, list(range(samples)), 0
     while True:
         refused = []
-        for index in pending:
-            try:
-                cases[index] = with_values(base, {key: float(value) for key, value in zip(keys, values[index])})
-            except CaseError as error:
+        for index, item in zip(pending, cases_at(base, {key: values[pending, j] for j, key in enumerate(keys)})):
+            if isinstance(item, CaseError):
                 refused.append(index)
-                reason = error
+                reason = item
+            else:
+                cases[index] = item
         if not refused:
             return values, cases, redrawn
         redrawn += len(refused)

@@ -21,19 +21,19 @@ from test_exact import frictional_circle_speed_squared
 
 import runout
 from runout.api import with_friction_coefficient
-from runout.physics import exact, exact_lanes, registry
+from runout.physics import exact, exact_time, registry
 from runout.physics.exact import simulate_exact
 from runout.physics.exact_lanes import (
     AmplificationPeak,
     NormalPeak,
     SpeedPeak,
-    SpiralIntegrals,
     solve_exact,
     solve_spirals,
     stop,
 )
 from runout.physics.friction import Coulomb
 from runout.physics.runout import Problem
+from runout.physics.spiral_integrals import SpiralIntegrals
 from runout.physics.tracks import SpiralTrack
 
 EXAMPLE_2 = Path(__file__).resolve().parent.parent / "cases" / "example2-frictional-spiral.yaml"
@@ -409,9 +409,9 @@ def test_the_travel_time_is_the_high_precision_integral_on_random_lanes(slowest,
     first substitution over the whole travel did not remove, by 4e-6): against mpmath."""
     lanes, psi_end, speed_end, reached = random_lanes(80, slowest, fastest)
     lanes, psi_end, speed_end, reached = lanes.take(slice(60)), psi_end[:60], speed_end[:60], reached[:60]
-    time = exact_lanes.travel_time(lanes, psi_end, speed_end)
+    time = exact_time.travel_time(lanes, psi_end, speed_end)
     expected = [high_precision_time(lanes, lane, psi_end[lane], not reached[lane]) for lane in range(psi_end.size)]
-    assert_allclose(time, expected, rtol=2 * exact_lanes.QUADRATURE_TOLERANCE)
+    assert_allclose(time, expected, rtol=2 * exact_time.QUADRATURE_TOLERANCE)
 
 
 def test_each_of_the_three_quadratures_serves_some_random_lanes(monkeypatch):
@@ -422,19 +422,19 @@ def test_each_of_the_three_quadratures_serves_some_random_lanes(monkeypatch):
     rule, half = (0.5 * (nodes[:, None] + 1.0), 0.5 * weights[:, None]), 0.5 * psi_end
     backwards = lanes.reversed(psi_end, speed_end)
     reference = np.concatenate([
-        exact_lanes.half_time(lanes.take(chunk), half[chunk], rule)[0]
-        + exact_lanes.half_time(backwards.take(chunk), half[chunk], rule)[0]
+        exact_time.half_time(lanes.take(chunk), half[chunk], rule)[0]
+        + exact_time.half_time(backwards.take(chunk), half[chunk], rule)[0]
         for chunk in (slice(start, start + 100) for start in range(0, psi_end.size, 100))
     ])  # fmt: skip
-    used, half_time = {21: 0, 80: 0}, exact_lanes.half_time  # lanes × halves by each rule
+    used, half_time = {21: 0, 80: 0}, exact_time.half_time  # lanes × halves by each rule
 
     def counted(ends, length, rule):
         used[rule[0].size] += length.size
         return half_time(ends, length, rule)
 
-    monkeypatch.setattr(exact_lanes, "half_time", counted)
-    time = exact_lanes.travel_time(lanes, psi_end, speed_end)
-    assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_lanes.QUADRATURE_TOLERANCE
+    monkeypatch.setattr(exact_time, "half_time", counted)
+    time = exact_time.travel_time(lanes, psi_end, speed_end)
+    assert np.max(np.abs(time / reference - 1.0)) < 2 * exact_time.QUADRATURE_TOLERANCE
     assert psi_end.size > 15_000 and used[21] > 4000 and used[80] > 400
 
 

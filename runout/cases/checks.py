@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
+
 
 class Invalid(Exception):
     """Raised inside the validator with the dotted key at fault."""
@@ -53,6 +55,17 @@ def number(mapping, key: str, where: str, *, low=None, high=None, low_open=False
     return value
 
 
+def within(values, *, low=None, high=None, low_open=False, high_open=False, allowed=""):
+    """Which of ``values`` (an array) :func:`number` takes with these bounds: finite and within them."""
+    values = np.asarray(values, dtype=float)
+    fits = np.isfinite(values)
+    if low is not None:
+        fits &= values > low if low_open else values >= low
+    if high is not None:
+        fits &= values < high if high_open else values <= high
+    return fits
+
+
 def required(mapping, key: str, where: str, **bounds) -> float:
     if key not in mapping:
         raise Invalid(f"{where}.{key}".lstrip("."), f"is required ({bounds.get('allowed', 'a number')})")
@@ -77,8 +90,6 @@ def flag(document: dict, key: str, default: bool) -> bool:
 
 
 POSITIVE = {"low": 0.0, "low_open": True, "allowed": "a positive length in metres"}
-
-
 SLOPE = {"low": 0.0, "high": 90.0, "allowed": "degrees in [0, 90]"}
 
 
@@ -92,11 +103,7 @@ def length_bounds() -> dict:
 
 
 STANDARD_GRAVITY = 9.81
-
-
 #: Lengths the model is computed for [m]: radii of curvature and the curved part.
 SMALLEST_LENGTH, LARGEST_LENGTH = 1e-6, 1e9
-
-
 #: The largest release speed [m/s]: that of a free fall of LARGEST_LENGTH.
 LARGEST_SPEED = math.sqrt(2.0 * STANDARD_GRAVITY * LARGEST_LENGTH)

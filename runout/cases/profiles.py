@@ -15,8 +15,6 @@ from .checks import Invalid, mapping_of, number, one_of, show
 from .entries import TrackReading
 
 PROFILE_KEYS = ("points", "csv", "reading", "smoothing", "foot_x")
-
-
 DEM_KEYS = ("raster", "path", "points", "spacing", "reading", "smoothing", "foot_x")
 
 

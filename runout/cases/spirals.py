@@ -219,3 +219,13 @@ def check_spiral_scale(track: SpiralTrack, kind: str) -> None:
             f"the spiral tightens by a factor {at_release / at_foot:.3g} between release and foot"
             f" (k = {spiral.k:g}); at most {LARGEST_TIGHTENING:g} is allowed",
         )
+
+
+def spiral_scale_fits(spiral: LogSpiral, thetas) -> np.ndarray:
+    """Which of the releases at the polar angles ``thetas`` [rad] (an array) :func:`check_spiral_scale` takes."""
+    with np.errstate(over="ignore", invalid="ignore"):  # a size too large to compute is inf, refused here
+        at_release = spiral.curvature_radius(thetas)
+        at_foot = float(spiral.curvature_radius(spiral.foot_theta))
+        sizes = (at_release, np.full_like(at_release, at_foot), spiral.arc_length(thetas, spiral.foot_theta))
+        fits = np.logical_and.reduce([(SMALLEST_LENGTH <= size) & (size <= LARGEST_LENGTH) for size in sizes])
+        return fits & ~(at_release / at_foot > LARGEST_TIGHTENING)

@@ -28,6 +28,7 @@ from . import exact, exact_lanes
 from .friction import Coulomb
 from .profile_exact import solve_profile_exact
 from .profile_motion import ProfileTrack, solve_profiles
+from .spiral_integrals import SpiralIntegrals
 from .tracks import PlaneTrack, SpiralTrack
 from .voellmy import Voellmy
 
@@ -79,7 +80,7 @@ FAMILIES: dict[type, Family] = {
             "spiral",
             exact=exact.solve_spiral,
             exact_lanes=exact_lanes.solve_spirals,
-            swept=(exact_lanes.SpiralIntegrals, exact_lanes.spiral_columns),
+            swept=(SpiralIntegrals, exact_lanes.spiral_columns),
         ),
         Family(
             PlaneTrack,
