@@ -18,7 +18,6 @@ from .editing import ALTERNATIVES, with_values
 from .loader import CaseLoader as _Loader
 from .profiles import DEM_KEYS, PROFILE_KEYS
 from .profiles import cached_ground as _ground
-from .schema import TRACK_KINDS
 from .spirals import fit_points
 
 __all__ = [
@@ -30,7 +29,6 @@ __all__ = [
     "SMALLEST_LENGTH",
     "STANDARD_GRAVITY",
     "TOP_KEYS",
-    "TRACK_KINDS",
     "Case",
     "CaseError",
     "build_case",

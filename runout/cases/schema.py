@@ -1,10 +1,11 @@
 """The registry of case files: one entry per track kind and per basal law, and the readers that use it.
 
-``TRACK_KINDS`` holds a :class:`~.entries.TrackKind` per key of ``track`` and ``LAWS`` a
-:class:`~.entries.LawKeys` per basal law. A new kind or law is its reader (or builder) in a
-module of its own and one entry here; :func:`read_track` and :func:`read_friction` need no
-change. The physics side of a family or a law (exact solvers, motion of its own, the
-records' inputs) is its entry in :mod:`runout.physics.registry`.
+``KINDS`` holds a :class:`~.entries.TrackKind` per key of ``track`` and ``LAWS`` a
+:class:`~.entries.LawKeys` per basal law, each by its name. A new kind or law is its reader
+(or builder) in a module of its own and one entry here (or added to the dictionary at run
+time); :func:`read_track` and :func:`read_friction` need no change. The physics side of a
+family or a law (exact solvers, motion of its own, the records' inputs) is its entry in
+:mod:`runout.physics.registry`.
 """
 
 from __future__ import annotations
@@ -31,36 +32,37 @@ KINDS = {
         TrackKind("dem", profiles.DEM_KEYS, profiles.read_dem, surveyed=True, check=profiles.check_dem_release),
     )
 }
-TRACK_KINDS = tuple(KINDS)
-
 #: The basal laws; a document has the one whose keys it gives, Coulomb's (no keys of its own) if none.
-LAWS = (
-    LawKeys("Coulomb", (), laws.coulomb),
-    LawKeys(
-        "Voellmy",
-        ("xi", "thickness"),
-        laws.voellmy,
-        needs="Voellmy's drag g v²/(ξ h) needs both xi [m/s²] and thickness [m]",
-    ),
-)
+LAWS = {
+    law.name: law
+    for law in (
+        LawKeys("Coulomb", (), laws.coulomb),
+        LawKeys(
+            "Voellmy",
+            ("xi", "thickness"),
+            laws.voellmy,
+            needs="Voellmy's drag g v²/(ξ h) needs both xi [m/s²] and thickness [m]",
+        ),
+    )
+}
 
 
 def track_kind(document: dict) -> TrackKind:
     """The kind of the document's track and its mapping's keys checked: a surveyed kind's first,
     then the other keys of ``track`` (only one kind may be given)."""
-    track = document.get("track")
+    names, track = tuple(KINDS), document.get("track")
     surveyed = [kind for kind in KINDS.values() if kind.surveyed and isinstance(track, dict) and kind.name in track]
     if surveyed:
         kind = surveyed[0]
         mapping_of(track[kind.name], f"track.{kind.name}", kind.keys)
-        check_keys(track, TRACK_KINDS, "track")
+        check_keys(track, names, "track")
         if len(track) > 1:
-            raise Invalid("track", f"give exactly one of {', '.join(TRACK_KINDS)}")
+            raise Invalid("track", f"give exactly one of {', '.join(names)}")
         return kind
     if "track" not in document:
-        raise Invalid("track", f"is required: a mapping with one of {', '.join(TRACK_KINDS)}")
-    track = mapping_of(track, "track", TRACK_KINDS)
-    kind = KINDS[one_of(track, TRACK_KINDS, "track")]
+        raise Invalid("track", f"is required: a mapping with one of {', '.join(names)}")
+    track = mapping_of(track, "track", names)
+    kind = KINDS[one_of(track, names, "track")]
     mapping_of(track[kind.name], f"track.{kind.name}", kind.keys)
     return kind
 
@@ -76,16 +78,20 @@ def read_track(document: dict, source: str) -> tuple[TrackKind, TrackReading]:
 
 def read_friction(document: dict):
     """The basal law of ``friction``: µ from ``mu`` or ``phi_deg``, and the law whose keys are given (SPEC §3.2)."""
-    drag = "".join(f", and for {law.name} {' and '.join(law.keys)}" for law in LAWS if law.keys)
+    drag = "".join(f", and for {law.name} {' and '.join(law.keys)}" for law in LAWS.values() if law.keys)
     if "friction" not in document:
         raise Invalid("friction", f"is required: give mu (>= 0) or phi_deg (0 to 90){drag}")
-    spec = mapping_of(document["friction"], "friction", ("mu", "phi_deg", *(key for law in LAWS for key in law.keys)))
+    spec = mapping_of(
+        document["friction"], "friction", ("mu", "phi_deg", *(key for law in LAWS.values() for key in law.keys))
+    )
     if one_of(spec, ("mu", "phi_deg"), "friction") == "mu":
         mu = number(spec, "mu", "friction", low=0.0, allowed="a friction coefficient >= 0")
     else:
         phi = number(spec, "phi_deg", "friction", low=0.0, high=90.0, high_open=True, allowed="degrees in [0, 90)")
         mu = math.tan(math.radians(phi))
-    given = [law for law in LAWS if any(key in spec for key in law.keys)] or [law for law in LAWS if not law.keys]
+    given = [law for law in LAWS.values() if any(key in spec for key in law.keys)] or [
+        law for law in LAWS.values() if not law.keys
+    ]
     if len(given) > 1:
         raise Invalid("friction", f"give the keys of one law, not of {' and '.join(law.name for law in given)}")
     law = given[0]
