@@ -156,8 +156,14 @@ def cases_at(case: Case, values: dict) -> list:
     if case.mapping is None or not all(key in PATHS and PATHS[key].applies(case) for key in keys):
         return [_edited(case, {key: columns[key][row] for key in keys}) for row in range(count)]
     changes = {key: _changes(case, PATHS[key], columns[key]) for key in sorted(keys, key=list(PATHS).index)}
-    return [_case(case, {key: columns[key][row] for key in keys}, [found[row] for found in changes.values()])
+    fields = [_fields(item) for item in (case, case.problem, case.problem.friction)]
+    return [_case(case, fields, {key: columns[key][row] for key in keys}, [found[row] for found in changes.values()])
             for row in range(count)]  # fmt: skip
+
+
+def _fields(item) -> dict:
+    """A dataclass's fields by name, as :func:`dataclasses.replace` copies them (read once for all rows)."""
+    return {field.name: getattr(item, field.name) for field in dataclasses.fields(item)}
 
 
 def _changes(case: Case, path: ParameterPath, values: list) -> list:
@@ -180,20 +186,21 @@ def _checked(value: float, leaf: str, where: str, bounds: dict) -> float | Inval
         return error
 
 
-def _case(case: Case, values: dict, changes: list) -> Case | CaseError:
+def _case(case: Case, fields: list, values: dict, changes: list) -> Case | CaseError:
     """``case`` with ``changes`` (in a case file's order of the keys) made, its document with ``values``;
-    the :class:`~.cases.CaseError` of the first change that is an :class:`Invalid`."""
-    merged = {"law": {}, "problem": {}, "case": {}}
+    the :class:`~.cases.CaseError` of the first change that is an :class:`Invalid`. ``fields``: those
+    of the case, its problem and its law (:func:`_fields`)."""
+    merged, (case_fields, problem_fields, law_fields) = {"law": {}, "problem": {}, "case": {}}, fields
+    problem = case.problem
     try:
         for change in changes:
             if isinstance(change, Invalid):
                 raise change
-            for level, fields in change.items():
-                merged[level].update(fields)
-        problem = case.problem
+            for level, changed in change.items():
+                merged[level].update(changed)
         if merged["law"]:
-            merged["problem"]["friction"] = dataclasses.replace(problem.friction, **merged["law"])
-        problem = dataclasses.replace(problem, **merged["problem"])
+            merged["problem"]["friction"] = type(problem.friction)(**{**law_fields, **merged["law"]})
+        problem = type(problem)(**{**problem_fields, **merged["problem"]})
     except Invalid as error:
         return CaseError(case.source, case.document, error.key, error.message)
     except ValueError as error:  # a physics constructor refused what the checks let through
@@ -201,10 +208,11 @@ def _case(case: Case, values: dict, changes: list) -> Case | CaseError:
     mapping = case.mapping
     for key, value in values.items():
         mapping = substitute(mapping, key, value)
-    return dataclasses.replace(case, problem=problem, mapping=mapping, **merged["case"])
+    return type(case)(**{**case_fields, "problem": problem, "mapping": mapping, **merged["case"]})
 
 
 def _edited(case: Case, values: dict) -> Case | CaseError:
+    """``case`` with ``values`` set through its document (:func:`~.cases.with_values`), or its error."""
     try:
         return with_values(case, values)
     except CaseError as error:
