@@ -175,12 +175,11 @@ def sweep(
     stands in its result's place, as a :class:`SimulationError` of the engine does.
     """
     _check(method, errors)
+    from .parameters import cases_at  # not for `import runout`: startup counts
+
     cases = []
-    for value in values:
-        try:
-            cases.append(with_value(case, key, float(value)))
-        except CaseError as error:
-            if errors == "raise":
-                raise
-            cases.append(error)
+    for item in cases_at(case, {key: [float(value) for value in values]}):
+        if isinstance(item, CaseError) and errors == "raise":
+            raise item
+        cases.append(item)
     return _sweep(case, cases, method, tol, errors)
