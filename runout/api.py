@@ -15,12 +15,15 @@ import numpy as np
 
 from .cases import Case, CaseError, with_values
 from .physics.curvature import Settings
+from .physics.history import TooManyRows as TooManyRows  # a dt too fine for a time history: for the commands
 from .physics.runout import IntegrationFailure, solve_curvature
 from .results import Result
 
 #: Cases integrated together in lockstep.
 BATCH = 1024
 METHODS = ("curvature", "exact")
+#: The default local error tolerance of the method of curvature (nondimensional).
+DEFAULT_TOL = Settings.tolerance
 
 
 class SimulationError(Exception):
@@ -113,7 +116,9 @@ def with_friction_coefficient(case: Case, mu: float) -> Case:
     )
 
 
-def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):
+def sweep_mu(
+    case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise", progress=None
+):
     """The case at each friction coefficient of ``values`` (any iterable of numbers), in lockstep:
     a :class:`~.sweeps.Sweep`, the sequence of its :class:`Result` objects, with ``column(key)``
     for any number or flag of the records as an array.
@@ -124,6 +129,7 @@ def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Setting
     (negative, not finite) raises ``ValueError`` whatever ``errors`` says, as a case file with
     it would. By the exact first integral on a spiral or a plane, the sweep is computed as
     columns, its peaks when one is first read, and each :class:`Result` made when it is read.
+    ``progress(count)``, if given, is called as values are computed.
     """
     from .sweeps import Sweep, SweptSweep  # not for `import runout`: startup counts
 
@@ -133,12 +139,26 @@ def sweep_mu(case: Case, values, method: str = "curvature", tol: float = Setting
         with_friction_coefficient(case, float(mu))
     runs = _swept_runs(case, mus) if method == "exact" else None
     if runs is None:
-        return Sweep(simulate([with_friction_coefficient(case, float(mu)) for mu in mus], method, tol, errors))
+        cases = [with_friction_coefficient(case, float(mu)) for mu in mus]
+        return Sweep(list(_counted(simulate_iter(cases, method, tol, errors), progress)))
+    _count(progress, len(runs))
     sweep = SweptSweep(case, runs, tol)
     failure = sweep.first_failure()
     if failure is not None and errors == "raise":
         raise failure
     return sweep
+
+
+def _count(progress, count: int) -> None:
+    if progress is not None:
+        progress(count)
+
+
+def _counted(items: Iterator, progress) -> Iterator:
+    """``items``, with ``progress(1)`` as each comes (if ``progress`` is given)."""
+    for item in items:
+        _count(progress, 1)
+        yield item
 
 
 def _swept_runs(case: Case, mus: np.ndarray):
@@ -154,6 +174,11 @@ def _swept_runs(case: Case, mus: np.ndarray):
         return None
 
 
+class UnknownKey(CaseError):
+    """A dotted key that no value would do for: one the case does not have (``friction.xii``), one
+    that names a mapping of keys (``release``) or one that is no number (``name``)."""
+
+
 def with_value(case: Case, key: str, value: float) -> Case:
     """The case with the dotted ``key`` (``friction.xi``, ``release.v0``, …) set to ``value``.
 
@@ -163,25 +188,87 @@ def with_value(case: Case, key: str, value: float) -> Case:
     return with_values(case, {key: value})
 
 
+def check_key(case: Case, key: str, value: float) -> None:
+    """Raises :class:`UnknownKey` if no value of the dotted ``key`` would do for ``case``; it is
+    tried at ``value``. A refusal of the value itself (out of range, …) is not this function's.
+
+    The key is refused as a key where it names a mapping (the document's, or one the case
+    takes: set to an empty mapping, it is taken or refused at a key inside it), or where the
+    case refuses it at its first segment the document does not have, and refuses it there the
+    same way at another value (an unknown key is refused whatever its value).
+    """
+    if key.split(".")[0] in ("name", "uncertain"):
+        raise UnknownKey(case.source, case.document, None, f"{key} is not a numeric key of the case")
+    refusal = _refusal(case, key, value)
+    if refusal is None:
+        return
+    node, absent = case.mapping, None
+    for depth, part in enumerate(key.split(".")):
+        if not isinstance(node, dict):  # the path goes through a number: that number's refusal
+            return
+        if part not in node:
+            absent = ".".join(key.split(".")[: depth + 1])
+            break
+        node = node[part]
+    names_a_mapping = isinstance(node, dict) if absent is None else _takes_a_mapping(case, key)
+    other = 1.0 if value == 0.0 else 0.0
+    unknown = absent is not None and refusal.key == absent and _same(refusal, _refusal(case, key, other))
+    if names_a_mapping or unknown:
+        raise UnknownKey(case.source, case.document, refusal.key, refusal.message)
+
+
+def _refusal(case: Case, key: str, value: float) -> CaseError | None:
+    """The case's refusal of ``key`` at ``value``, or None if it takes it."""
+    try:
+        with_value(case, key, value)
+    except CaseError as error:
+        return error
+    return None
+
+
+def _takes_a_mapping(case: Case, key: str) -> bool:
+    """Whether the case takes a mapping at ``key``: set to ``{}``, it is valid or refused at a key inside it."""
+    try:
+        with_values(case, {key: {}})
+    except CaseError as error:
+        return (error.key or "").startswith(f"{key}.")
+    return True
+
+
+def _same(refusal: CaseError, other: CaseError | None) -> bool:
+    return other is not None and (other.key, other.message) == (refusal.key, refusal.message)
+
+
 def sweep(
-    case: Case, key: str, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"
+    case: Case,
+    key: str,
+    values,
+    method: str = "curvature",
+    tol: float = Settings.tolerance,
+    errors: str = "raise",
+    progress=None,
 ):
     """The case at each value of the dotted ``key``, in lockstep: a :class:`~.sweeps.Sweep` of :class:`Result`.
 
     A value the case cannot take raises its :class:`CaseError`, or with ``errors="return"``
-    stands in its result's place, as a :class:`SimulationError` of the engine does.
+    stands in its result's place, as a :class:`SimulationError` of the engine does. A key no
+    value would do raises :class:`UnknownKey` whatever ``errors`` says. ``progress(count)``,
+    if given, is called as values are computed.
     """
     from .sweeps import Sweep
 
     _check(method, errors)
+    values = [float(value) for value in values]
+    if values:
+        check_key(case, key, values[0])
     cases, refused = [], {}
     for index, value in enumerate(values):
         try:
-            cases.append(with_value(case, key, float(value)))
+            cases.append(with_value(case, key, value))
         except CaseError as error:
             if errors == "raise":
                 raise
             refused[index] = error
-    results = iter(simulate(cases, method, tol, errors))
-    items = [refused[index] if index in refused else next(results) for index in range(len(refused) + len(cases))]
-    return Sweep(items)
+    _count(progress, len(refused))
+    results = _counted(simulate_iter(cases, method, tol, errors), progress)
+    return Sweep([refused[index] if index in refused else next(results) for index in range(len(values))])

@@ -20,7 +20,10 @@ from dataclasses import dataclass
 from .cases import Case
 from .physics.alpha_beta import STANDARD, AlphaBeta, Calibration
 from .physics.alpha_beta import alpha_beta as alpha_beta_model
+from .physics.empirical import DATA_VOLUMES as DATA_VOLUMES  # the volumes the relations were fitted to [m³]
+from .physics.empirical import MOVEMENTS as MOVEMENTS  # the types of movement of the relations
 from .physics.empirical import VolumeRelation, check_volume, volume_relations
+from .physics.empirical import outside_data as outside_data  # a volume far outside DATA_VOLUMES
 from .physics.ground import GroundLine, ground_line, line_meets_ground
 from .results import Result, json_ready
 

@@ -132,3 +132,56 @@ def test_simulate_returns_the_error_of_a_single_case_when_asked_to():
         runout.simulate(case, method="exact")
     error = runout.simulate(case, method="exact", errors="return")
     assert isinstance(error, runout.SimulationError) and "--method exact" in str(error)
+
+
+@pytest.mark.parametrize(
+    "key",
+    ["friction.xii", "release", "track", "track.spiral", "name", "uncertain.friction.mu", "nothing.at.all"],
+)
+def test_sweep_raises_unknown_key_for_a_key_no_value_would_do(key):
+    case = runout.read_cases("cases/example2-frictional-spiral.yaml")[0]
+    with pytest.raises(runout.UnknownKey):
+        runout.sweep(case, key, [0.2, 0.3], errors="return")
+
+
+@pytest.mark.parametrize(
+    ("key", "values"),
+    [("release.v0", [-1.0, -2.0]), ("friction.xi", [100.0]), ("friction.mu.x", [1.0]), ("friction.mu", [-1.0])],
+)
+def test_a_value_the_case_refuses_is_the_value_s_error_not_the_key_s(key, values):
+    """Out of range, a law that needs another key, a path through a number: rows of errors."""
+    case = runout.read_cases("cases/planar-incline.yaml")[0]
+    swept = runout.sweep(case, key, values, errors="return")
+    assert all(type(item) is runout.CaseError for item in swept)
+
+
+def test_a_block_a_case_leaves_out_is_still_a_mapping():
+    """``release`` on a case without a release block: a mapping of keys, not a number."""
+    case = runout.case_from_dict({"track": {"plane": {"slope_deg": 35, "height": 100}}, "friction": {"mu": 0.3}})
+    with pytest.raises(runout.UnknownKey, match="must be a mapping"):
+        runout.sweep(case, "release", [0.5])
+    assert runout.sweep(case, "release.v0", [1.0])[0].released
+
+
+@pytest.mark.parametrize("method", ["curvature", "exact"])
+def test_sweeps_count_their_progress(method):
+    case = runout.read_cases("cases/example2-frictional-spiral.yaml")[0]
+    counted = []
+    runout.sweep_mu(case, [0.1, 0.2, 0.3], method, progress=counted.append)
+    assert sum(counted) == 3
+    counted.clear()
+    runout.sweep(case, "friction.mu", [0.1, -1.0, 0.3], method, errors="return", progress=counted.append)
+    assert sum(counted) == 3
+
+
+def test_fit_spiral_gives_the_record_and_a_case_that_runs(tmp_path):
+    fit = runout.fit_spiral("survey", (0.0, 300.0, 45.0), (600.0, 0.0, 0.0))
+    record = fit.values()
+    assert record["p2"] == {"x": 600.0, "z": 0.0} and record["foot"] == record["p2"]  # as surveyed
+    path = tmp_path / "fitted.yaml"
+    path.write_text(fit.case_text("fitted", phi_deg=20.0))
+    (case,) = runout.read_cases(str(path))
+    assert case.name == "fitted"
+    assert case.problem.friction.mu == pytest.approx(math.tan(math.radians(20.0)), rel=1e-15)
+    with pytest.raises(ValueError):
+        runout.fit_spiral("survey", (0.0, 300.0, 45.0), (600.0, 400.0, 0.0))

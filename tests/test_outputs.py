@@ -113,22 +113,23 @@ def test_a_frictionless_sphere_slides_without_spin():
     assert "→ rolling" not in table
 
 
-@pytest.mark.parametrize(
-    "arguments,option",
-    [
-        (["simulate", PLANE, "--series", "{folder}/s.csv"], "--series"),
-        (["simulate", PLANE, "--plot", "{folder}/s.png"], "--plot"),
-        (["sweep-mu", PLANE, "--plot", "{folder}/s.png"], "--plot"),
-        (["fit-spiral", "--p1", "0,300,45", "--p2", "600,0,0", "--mu", "0.2", "--emit-case", "{folder}/c.yaml"],
-         "--emit-case"),
-        (["simulate", PLANE, "--geojson", "{folder}/g.geojson"], "--geojson"),
-        (["sweep", PLANE, "--param", "friction.mu", "--values", "0.3", "--plot", "{folder}/s.png"], "--plot"),
-        (["empirical", "--volume", "1e6", "--plot", "{folder}/e.png"], "--plot"),
-        (["profile", PLANE, "--csv", "{folder}/p.csv"], "--csv"),
-        (["probabilistic", UNCERTAIN, "--samples", "10", "--plot", "{folder}/p.png"], "--plot"),
-        (["probabilistic", UNCERTAIN, "--samples", "10", "--samples-csv", "{folder}/p.csv"], "--samples-csv"),
-    ],
-)  # fmt: skip
+#: A run of each option that names a file to write, into ``{folder}``.
+WRITING = [
+    (["simulate", PLANE, "--series", "{folder}/s.csv"], "--series"),
+    (["simulate", PLANE, "--plot", "{folder}/s.png"], "--plot"),
+    (["sweep-mu", PLANE, "--plot", "{folder}/s.png"], "--plot"),
+    (["fit-spiral", "--p1", "0,300,45", "--p2", "600,0,0", "--mu", "0.2", "--emit-case", "{folder}/c.yaml"],
+     "--emit-case"),
+    (["simulate", PLANE, "--geojson", "{folder}/g.geojson"], "--geojson"),
+    (["sweep", PLANE, "--param", "friction.mu", "--values", "0.3", "--plot", "{folder}/s.png"], "--plot"),
+    (["empirical", "--volume", "1e6", "--plot", "{folder}/e.png"], "--plot"),
+    (["profile", PLANE, "--csv", "{folder}/p.csv"], "--csv"),
+    (["probabilistic", UNCERTAIN, "--samples", "10", "--plot", "{folder}/p.png"], "--plot"),
+    (["probabilistic", UNCERTAIN, "--samples", "10", "--samples-csv", "{folder}/p.csv"], "--samples-csv"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("arguments,option", WRITING)
 def test_an_output_file_in_a_missing_folder_is_one_clean_error_before_anything_runs(tmp_path, arguments, option):
     folder = tmp_path / "no such folder"
     arguments = [argument.format(folder=folder) for argument in arguments]
@@ -153,6 +154,7 @@ def test_every_file_a_command_writes_is_checked_by_the_one_output_file_type():
                 assert isinstance(parameter.type, OutputFile), (name, parameter.name)
                 written.append((name, parameter.opts[0]))
     assert ("probabilistic", "--samples-csv") in written and ("simulate", "--series") in written
+    assert sorted(set(written)) == sorted({(arguments[0], option) for arguments, option in WRITING})  # each tested
 
 
 def test_a_series_that_cannot_be_written_is_its_own_error(tmp_path, monkeypatch):

@@ -8,9 +8,8 @@ import math
 import click
 
 from ..api import SimulationError, simulate_iter
+from ..empirical import DATA_VOLUMES, MOVEMENTS, empirical_runout, outside_data
 from ..empirical import alpha_beta as alpha_beta_runout
-from ..empirical import empirical_runout
-from ..physics.empirical import DATA_VOLUMES, MOVEMENTS, outside_data
 from .files import check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases
 from .output import Writer, output_options, print_table, resolve_format

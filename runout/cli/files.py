@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..api import SimulationError
+from ..api import SimulationError, TooManyRows
 from .output import progress, say, write_series
 
 
@@ -81,10 +81,27 @@ def save_numbered_plots(figures, plot_path: str, count: int, errors=None) -> Non
         errors.report(failure)
 
 
+def write_numbered(path: str, number: int, count: int, write, errors, detail: str = "") -> bool:
+    """``write(target)`` to the file ``number`` of ``count`` written to ``path`` (``path`` itself for one
+    of one, ``FILE-number.ext`` for several; ``-`` stays standard output). Says ``wrote FILE`` and
+    ``detail``; a file that cannot be written goes to ``errors``. Whether it was written."""
+    from ..plots import numbered
+
+    target = path if path == "-" else numbered(Path(path), number, count)
+    try:
+        write(target)
+    except BrokenPipeError:  # a reader that stopped early: the command group ends quietly
+        raise
+    except OSError as error:
+        errors.report(OutputError(target, error))
+        return False
+    if path != "-":
+        say(f"wrote {target}{detail}")
+    return True
+
+
 def guarded(errors, case, compute):
     """``compute()`` for ``case``, or None with its failure reported (a ``dt`` too fine names ``--dt``)."""
-    from ..physics.history import TooManyRows
-
     try:
         return compute()
     except TooManyRows as error:
@@ -96,21 +113,14 @@ def guarded(errors, case, compute):
 
 def write_series_files(results, series_path: str, count: int, dt: float | None, errors) -> None:
     """The time history of each ``(number, result)`` to ``FILE.csv`` (``FILE-number.csv`` of ``count``)."""
-    from ..plots import numbered
-
     with progress("writing time histories", total=len(results)) as advance:
         for number, result in results:
             history = guarded(errors, result.case, lambda result=result: result.history(dt))
             advance()
-            if history is None:
-                continue
-            path = numbered(Path(series_path), number, count)
-            try:
-                write_series(path, history)
-            except OSError as error:
-                errors.report(OutputError(path, error))
-                continue
-            say(f"wrote {path}")
+            if history is not None:
+                write_numbered(
+                    series_path, number, count, lambda path, history=history: write_series(path, history), errors
+                )
 
 
 def draw_histories(results, plot_path: str, count: int, dt: float | None, errors) -> None:

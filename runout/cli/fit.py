@@ -6,10 +6,8 @@ import math
 from pathlib import Path
 
 import click
-import yaml
 
-from ..cases import fit_points
-from ..physics.spiral import LogSpiral
+from .. import fitting
 from .files import OutputError, OutputFile
 from .output import Writer, output_options, print_table, resolve_format
 
@@ -33,40 +31,6 @@ def _triple(count: int, meaning: str):
     return parse
 
 
-def fit_record(spiral: LogSpiral, theta_1: float, theta_2: float, survey=None) -> dict:
-    """Everything an engineer reads off the fitted spiral; SI units, angles in degrees.
-
-    ``survey``, the two surveyed points ``(x, z, slope_deg)``: P1 and P2 (and the foot, if P2
-    is flat) are reported as surveyed, not as the fitted spiral puts them to rounding.
-    """
-    foot = spiral.foot_theta
-    (x1, z1), (x2, z2), (xf, zf) = (tuple(float(v) for v in spiral.point(t)) for t in (theta_1, theta_2, foot))
-    slope_1, slope_2 = (math.degrees(float(spiral.slope(theta))) for theta in (theta_1, theta_2))
-    if survey is not None:
-        (x1, z1, slope_1), (x2, z2, slope_2) = survey
-        if slope_2 == 0.0:
-            xf, zf = x2, z2
-    return {
-        "a": spiral.scale,
-        "k": spiral.k,
-        "alpha_deg": math.degrees(spiral.alpha),
-        "pole": {"x": spiral.pole_x, "z": spiral.pole_z},
-        "theta1_deg": math.degrees(theta_1),
-        "theta2_deg": math.degrees(theta_2),
-        "slope1_deg": slope_1,
-        "slope2_deg": slope_2,
-        "p1": {"x": x1, "z": z1},
-        "p2": {"x": x2, "z": z2},
-        "release": {"x": x1, "z": z1},
-        "foot": {"x": xf, "z": zf},
-        "curve_height": z1 - zf,
-        "curve_width": xf - x1,
-        "curve_length": float(spiral.arc_length(theta_1, foot)),
-        "radius_of_curvature_p1": float(spiral.curvature_radius(theta_1)),
-        "radius_of_curvature_p2": float(spiral.curvature_radius(theta_2)),
-    }
-
-
 def _vertical_table(records) -> None:
     labels = {
         "a": "a [m]", "k": "k = cot α", "alpha_deg": "α [°]", "pole": "pole (x, z) [m]",
@@ -83,23 +47,6 @@ def _vertical_table(records) -> None:
         text = f"({value['x']:.6g}, {value['z']:.6g})" if isinstance(value, dict) else f"{value:.8g}"
         rows.append({"quantity": label, "value": text})
     print_table("runout fit-spiral", [("quantity", "quantity", None), ("value", "value", None)], rows)
-
-
-def _case_text(name, kind, points, mu, spiral, record) -> str:
-    keys = ("x", "z", "slope_deg") if kind == "survey" else ("R", "theta_deg")
-    document = {
-        "name": name,
-        "track": {kind: {label: dict(zip(keys, point)) for label, point in zip(("p1", "p2"), points)}},
-        "friction": {"mu": mu},
-    }
-    header = (
-        "# Written by `runout fit-spiral`. The fitted log-spiral R = a e^{kθ}:\n"
-        f"#   a = {spiral.scale!r} m, k = {spiral.k!r} (α = {record['alpha_deg']:.6g}°),\n"
-        f"#   pole at ({spiral.pole_x!r}, {spiral.pole_z!r}) m, foot at ({record['foot']['x']:.6g},"
-        f" {record['foot']['z']:.6g}) m.\n"
-        "# The block is released at p1 and slides down to the foot, then onto the flat.\n"
-    )
-    return header + yaml.safe_dump(document, sort_keys=False, allow_unicode=True)
 
 
 @click.command(name="fit-spiral")
@@ -135,22 +82,17 @@ def fit_spiral(p1, p2, polar, emit_case, mu, phi_deg, name, output_format):
         raise click.UsageError("the survey form needs both --p1 and --p2")
     if emit_case and (mu is None) == (phi_deg is None):
         raise click.UsageError("--emit-case needs the friction: give --mu or --phi-deg")
+    kind = "survey" if survey else "polar"
     try:
-        fit = fit_points("survey" if survey else "polar", *((p1, p2) if survey else polar))
+        fit = fitting.fit_spiral(kind, *((p1, p2) if survey else polar))
     except ValueError as error:
         raise click.ClickException(str(error)) from None
-    spiral = fit.spiral
-    record = fit_record(spiral, fit.theta_1, fit.theta_2, (p1, p2) if survey else None)
     writer = Writer(resolve_format(output_format), _vertical_table)
-    writer.write(record)
+    writer.write(fit.values())
     writer.close()
     if emit_case:
-        friction = mu if mu is not None else math.tan(math.radians(phi_deg))
-        points = (p1, p2) if survey else polar
         try:
-            Path(emit_case).write_text(
-                _case_text(name, "survey" if survey else "polar", points, friction, spiral, record)
-            )
+            Path(emit_case).write_text(fit.case_text(name, mu, phi_deg))
         except OSError as error:
             raise click.ClickException(str(OutputError(emit_case, error))) from None
         click.echo(f"wrote {emit_case}", err=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .files import OutputError, guarded
+from .files import guarded, write_numbered
 from .output import progress, say
 
 #: Names of skipped cases shown in the note, at most.
@@ -18,7 +18,6 @@ def write_geojson_files(results, geojson_path: str, count: int, dt: float | None
     Cases of other tracks have no map coordinates: one line on standard error says which were skipped.
     """
     from ..geojson import feature_collection
-    from ..plots import numbered
 
     mapped = [(number, result) for number, result in results if result.case.map_path is not None]
     _note_skipped([result.case.name for _, result in results if result.case.map_path is None])
@@ -26,15 +25,13 @@ def write_geojson_files(results, geojson_path: str, count: int, dt: float | None
         for number, result in mapped:
             collection = guarded(errors, result.case, lambda result=result: feature_collection(result, dt))
             advance()
-            if collection is None:
-                continue
-            path = numbered(Path(geojson_path), number, count)
-            try:
-                path.write_text(json.dumps(collection, ensure_ascii=False) + "\n", encoding="utf-8")
-            except OSError as error:
-                errors.report(OutputError(path, error))
-                continue
-            say(f"wrote {path}")
+            if collection is not None:
+                text = json.dumps(collection, ensure_ascii=False) + "\n"
+                write_numbered(geojson_path, number, count, lambda path, text=text: _write_text(path, text), errors)
+
+
+def _write_text(path, text: str) -> None:
+    Path(path).write_text(text, encoding="utf-8")
 
 
 def _note_skipped(names: list[str]) -> None:

@@ -7,7 +7,8 @@ import functools
 import click
 import numpy as np
 
-from ..api import SimulationError, simulate_iter, with_value
+from ..api import SimulationError, UnknownKey
+from ..api import sweep as library_sweep
 from ..cases import CaseError
 from ..results import template
 from .files import check_plot_path, plot_option, save_plots
@@ -71,34 +72,27 @@ def error_row(param: str, value: float, name: str, method: str, reason: str) -> 
     return {**row, "param": param, "value": value, "name": name, "motion": "error", "method": method, "error": reason}
 
 
-def _check_key(item, param: str, value: float) -> None:
-    """A key the case does not have, or that is no number, is a usage error: no value would do."""
-    if param.split(".")[0] in ("name", "uncertain"):
-        raise click.BadParameter(f"{param} is not a numeric key of the case", param_hint="--param")
-    try:
-        with_value(item, param, value)
-    except CaseError as error:
-        if "unknown key" in error.message or "must be a mapping" in error.message:
-            raise click.BadParameter(f"{error.key}: {error.message}", param_hint="--param") from None
+def _reason(error: CaseError | SimulationError) -> str:
+    """What an error row says: the key and the case's message, or the engine's reason."""
+    if isinstance(error, SimulationError):
+        return str(error.reason)
+    return f"{error.key}: {error.message}" if error.key else error.message
 
 
-def _rows(item, param, values, method, tol, failures, errors, advance):
+def _rows(item, param, values, method, tol, debug, errors, advance):
     """The row of each value, in order; a value the case cannot take, or the engine cannot
-    compute, is a row that says so and one error line naming the value."""
-    cases, refused = [], {}
-    for index, value in enumerate(map(float, values)):
-        try:
-            cases.append((index, with_value(item, param, value)))
-        except CaseError as error:
-            refused[index] = error
-    results = simulate_iter((case for _, case in cases), method, tol, failures)  # in order, batch by batch
-    for index, value in enumerate(map(float, values)):
-        outcome = refused[index] if index in refused else next(results)
-        advance()
+    compute, is a row that says so and one error line naming the value. A key no value
+    would do is a usage error."""
+    try:
+        outcomes = library_sweep(item, param, values, method, tol, "return", progress=advance)
+    except UnknownKey as error:
+        raise click.BadParameter(_reason(error), param_hint="--param") from None
+    for value, outcome in zip(map(float, values), outcomes):
+        if isinstance(outcome, SimulationError) and debug:  # --debug: the engine's failure with its traceback
+            raise outcome
         if isinstance(outcome, (CaseError, SimulationError)):
             errors.report(outcome, f"{param} = {value:g}")
-            reason = f"{outcome.key}: {outcome.message}" if isinstance(outcome, CaseError) else str(outcome.reason)
-            yield error_row(param, value, item.name, method, reason)
+            yield error_row(param, value, item.name, method, _reason(outcome))
         else:
             say_notes(outcome, f"{param} = {value:g}")
             yield sweep_row(param, value, outcome)
@@ -130,12 +124,10 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     table = functools.partial(print_table, f"runout sweep: against {param}", COLUMNS, wide=wide)
     writer = Writer(output_format, table, lambda: sweep_row(param, 0.0, template()))
     errors, figures = Errors(), []
-    failures = "raise" if options["debug"] else "return"
     for item in valid_cases([case], errors.report):
-        _check_key(item, param, float(values[0]))
         rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
-            for row in _rows(item, param, values, method, tol, failures, errors, advance):
+            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance):
                 rows.append(row)
                 writer.write(row)
         if plot_path:

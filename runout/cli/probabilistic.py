@@ -9,7 +9,7 @@ import click
 
 from ..api import SimulationError
 from ..probabilistic import QUANTILES, QUANTITIES, StudyError, monte_carlo
-from .files import OutputError, OutputFile, check_plot_path, plot_option, save_plots
+from .files import OutputFile, check_plot_path, plot_option, save_plots, write_numbered
 from .inputs import Errors, valid_cases, where
 from .notes import say_study_notes
 from .output import Writer, output_options, print_table, progress, resolve_format
@@ -140,17 +140,11 @@ def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_
 
 def _write_files(studies, beyond, samples_path, plot_path, errors) -> None:
     """The samples and the figures; a file that cannot be written is one error line."""
-    from ..plots import numbered
-
     if samples_path:
         for number, study in enumerate(studies, start=1):
-            path = numbered(Path(samples_path), number, len(studies))
-            try:
-                write_samples(path, study)
-            except OSError as error:
-                errors.report(OutputError(path, error))
-                continue
-            click.echo(f"wrote {path}", err=True)
+            write_numbered(
+                samples_path, number, len(studies), lambda path, study=study: write_samples(path, study), errors
+            )
     if plot_path and studies:
         from ..plots import exceedance_figure
 

@@ -8,15 +8,12 @@ from __future__ import annotations
 
 import csv
 import sys
-from pathlib import Path
 
 import click
 
 from ..api import SimulationError
-from ..plots import numbered
-from .files import OutputError, OutputFile
+from .files import OutputFile, write_numbered
 from .inputs import Errors, numbered_cases
-from .output import say
 
 
 @click.command()
@@ -45,17 +42,9 @@ def profile(options, case_file, csv_path):
             reason = f"a {case.track_kind} track has no ground line of points (only dem and profile cases)"
             errors.report(SimulationError(case, reason, internal=False))
             continue
-        target = csv_path if csv_path == "-" else str(numbered(Path(csv_path), number, count))
-        try:
-            _write(case, target)
-        except BrokenPipeError:  # a reader that stopped early: the command group ends quietly
-            raise
-        except OSError as error:
-            errors.report(OutputError(target, error))
-            continue
-        if target != "-":
-            x, _ = case.problem.track.ground.survey
-            say(f"wrote {target}: {x.size} points, x from {x[0]:g} to {x[-1]:g} m")
+        x, _ = case.problem.track.ground.survey
+        detail = f": {x.size} points, x from {x[0]:g} to {x[-1]:g} m"
+        write_numbered(csv_path, number, count, lambda target, case=case: _write(case, target), errors, detail)
     raise SystemExit(errors.exit_status)
 
 

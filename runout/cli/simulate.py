@@ -6,8 +6,7 @@ import functools
 
 import click
 
-from ..api import SimulationError, simulate_iter
-from ..physics.curvature import Settings
+from ..api import DEFAULT_TOL, SimulationError, simulate_iter
 from ..results import template
 from .files import OutputFile, check_plot_path, draw_histories, plot_option, write_series_files
 from .inputs import Errors, numbered_cases
@@ -63,7 +62,7 @@ def method_options(command):
     command = click.option(
         "--tol",
         type=click.FloatRange(1e-13, 1e-3),
-        default=Settings.tolerance,
+        default=DEFAULT_TOL,
         show_default=True,
         help="Local error tolerance of the method of curvature (nondimensional).",
     )(command)

@@ -7,7 +7,8 @@ import functools
 import click
 import numpy as np
 
-from ..api import SimulationError, simulate_iter, with_friction_coefficient
+from ..api import SimulationError
+from ..api import sweep_mu as sweep_mu_runs
 from ..results import template
 from .files import check_plot_path, plot_option, save_numbered_plots
 from .inputs import Errors, numbered_cases
@@ -150,9 +151,8 @@ def _sweep(case, values, angles, method: str, tol: float, failures: str, errors)
     """The rows of one case, one per friction value; a value that fails is reported with it."""
     rows = []
     with progress(f"sweeping {case.name}", total=len(values)) as advance:
-        cases = (with_friction_coefficient(case, float(value)) for value in values)
-        for index, result in enumerate(simulate_iter(cases, method, tol, failures)):
-            advance()
+        results = sweep_mu_runs(case, values, method, tol, failures, progress=advance)
+        for index, result in enumerate(results):
             if isinstance(result, SimulationError):
                 errors.report(result, f"µ = {values[index]:g}")
                 continue
