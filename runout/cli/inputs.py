@@ -72,9 +72,11 @@ class Errors:
     def __init__(self, debug: bool = False):
         self.count, self.debug = 0, debug
 
-    def report(self, error: CaseError | SimulationError, context: str = "") -> None:
-        """``context`` (such as the value of a sweep) follows the message in parentheses."""
-        internal = getattr(error, "internal", False)
+    def report(self, error, context: str = "") -> None:
+        """One error: a :class:`CaseError` or :class:`SimulationError` (either may have tripped a
+        bug), or any other exception or text. ``context`` (such as the value of a sweep) follows
+        the message in parentheses."""
+        internal = isinstance(error, (CaseError, SimulationError)) and error.internal
         if internal and self.debug and error.__cause__ is not None:
             raise error.__cause__
         context = f" ({context})" if context else ""
