@@ -75,7 +75,7 @@ def save_numbered_plots(figures, plot_path: str, count: int, errors=None) -> Non
         for path in save_figures(figures, plot_path, count):
             say(f"wrote {path}")
     except OSError as error:
-        failure = OutputError(getattr(error, "filename", None) or plot_path, error)
+        failure = OutputError(error.filename or plot_path, error)
         if errors is None:
             raise click.ClickException(str(failure)) from None
         errors.report(failure)
