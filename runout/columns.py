@@ -266,13 +266,16 @@ class RunColumns:
         numbers["past_foot"] = numbers["stop_x"] - numbers["foot_x"]
         words["motion"] = _motion(flags, words["end"])
         slope = numbers.pop("_release_slope")
-        words["regime"] = np.where(
-            np.tan(slope) <= 3.5 * numbers["mu"], sphere.ROLLING, sphere.ROLLING_AND_SLIDING
-        ).astype(object)  # (1.15)
+        rolling = np.tan(slope) <= 3.5 * numbers["mu"]  # (1.15)
+        words["regime"] = _words(np.where(rolling, sphere.ROLLING, sphere.ROLLING_AND_SLIDING).tolist())
         radius, gravity = numbers.pop("_sphere_radius"), numbers.pop("_gravity")
-        sphere_given = ~np.isnan(radius)
-        _, angular = sphere.accelerations(slope, numbers["mu"], np.where(sphere_given, radius, 1.0), gravity)
-        numbers["angular_acceleration_release"] = np.where(sphere_given, angular, np.nan)
+        angular = np.full(len(self), np.nan)
+        given = ~np.isnan(radius)
+        if given.any():
+            angular[given] = sphere.accelerations(slope[given], numbers["mu"][given], radius[given], gravity[given])[1]
+        numbers["angular_acceleration_release"] = angular
+        if not self.failure.any():
+            return
         ok, known = self.failure == OK, self.failure != REFUSED  # a value the case refused has no inputs either
         for key in numbers:
             numbers[key] = np.where(known if key in INPUT_NUMBERS else ok, numbers[key], np.nan)
