@@ -1,7 +1,9 @@
 """Basal friction laws.
 
 A basal law is a class with the methods of :class:`FrictionLaw`: whether the block
-stays at rest on a slope and how far it runs on the horizontal flat; its ``lanes`` class
+stays at rest on a slope, the shear it exerts from the normal force, the speed and the
+thickness (an input of the law for a block, the local thickness for a flow: SPEC §3.2, §4.1),
+and how far it runs on the horizontal flat; its ``lanes`` class
 method builds the vectorised form of many laws of its kind (:class:`FrictionLanes`),
 which gives the resisting force from the normal force and the speed in the integrator's
 nondimensional form. Coulomb friction (3.10) is the lecture's; Voellmy's drag
@@ -37,6 +39,8 @@ class FrictionLaw(Protocol):
 
     def holds(self, slope: float) -> bool: ...  # static friction holds a block at rest on slope [rad]
 
+    def shear(self, normal, speed, thickness=None, gravity: float = 9.81): ...  # T/M [m/s²] from N/M, |v|, h
+
     def flat_runout(self, speed: float, gravity: float) -> tuple[float, float]: ...  # distance [m], time [s]
 
     def flat_motion(self, speed: float, gravity: float, time): ...  # distance, speed, acceleration on the flat
@@ -66,6 +70,11 @@ class Coulomb:
     def holds(self, slope: float) -> bool:
         """Whether static friction holds a block at rest on ``slope`` [rad], either way: ``|tan β| ≤ µ``."""
         return abs(math.tan(slope)) <= self.mu
+
+    def shear(self, normal, speed, thickness=None, gravity: float = 9.81):
+        """Basal shear per unit mass ``T/M = µ N/M`` [m/s²] (3.10) from ``normal`` = ``N/M``
+        [m/s²], whatever the speed and the thickness (numbers or arrays)."""
+        return self.mu * np.asarray(normal, dtype=float)
 
     def flat_motion(self, speed: float, gravity: float, time):
         """Distance [m], speed [m/s] and acceleration [m/s²] on the flat, ``time`` [s] after the foot.

@@ -102,6 +102,13 @@ class Voellmy:
         """Whether static friction holds a block at rest on ``slope`` [rad], ``|tan β| ≤ µ`` (no drag at rest)."""
         return abs(math.tan(slope)) <= self.mu
 
+    def shear(self, normal, speed, thickness=None, gravity: float = 9.81):
+        """Basal shear per unit mass ``T/M = µ N/M + g v² / (ξ h)`` [m/s²] (SPEC §3.2): ``h`` the
+        law's ``thickness`` for a block, a flow's own local thickness where given."""
+        speed = np.asarray(speed, dtype=float)
+        h = self.thickness if thickness is None else np.asarray(thickness, dtype=float)
+        return self.mu * np.asarray(normal, dtype=float) + gravity * speed * speed / (self.xi * h)
+
     def flat_runout(self, speed: float, gravity: float) -> tuple[float, float]:
         """Distance [m] and time [s] to stop on the flat from ``speed`` [m/s] (SPEC §3.2); infinite for µ = 0."""
         if speed == 0.0:
