@@ -9,7 +9,7 @@ back-analysis and ``probabilistic`` read the same arrays.
 A run reads as its model gives it (:func:`_base`: the motion, the peaks, the heights and
 lengths, the points); what follows from those (H/L, the travel angle, ``past_foot``, the
 motion's word, the regime) and from the case (µ and its angles, ξ, h, the release slope,
-the smoothing) is computed on the arrays (:func:`_derived`, :func:`_inputs`).
+the smoothing) is computed on the arrays (:meth:`RunColumns._derive`, :func:`_inputs`).
 """
 
 from __future__ import annotations
@@ -69,8 +69,9 @@ class RunColumns:
     :data:`INTERNAL`) and ``message`` per run.
 
     ``later``, if given, maps keys to a function giving numbers when one is first read (the
-    peaks of an exact µ sweep), and the rows it gives no finite number for (they fail then). It pickles as its arrays:
-    the peaks are computed first, and the model's own objects (``runs``, ``source``) stay behind.
+    peaks of an exact µ sweep) and the rows it gives no finite number for (they fail then).
+    It pickles as its arrays, the later numbers computed first; the model's own objects
+    (``runs``, ``source``) stay behind.
     """
 
     def __init__(self, numbers, flags, words, flights, failure, message, runs=None, later=None, source=None):
@@ -110,7 +111,7 @@ class RunColumns:
             for given in numbers:
                 self._later.pop(given, None)
             failed = failed & (self.failure == OK)
-            self.failure[failed] = FAILED
+            self.failure[failed] = INTERNAL
             for row in np.flatnonzero(failed):
                 self.message[row] = NO_NUMBER
             self.numbers.update(
@@ -242,7 +243,7 @@ class RunColumns:
         flags["curvature"] = np.repeat(inputs.pop("curvature"), count)
         words = {key: np.repeat(column, count) for key, column in inputs.items()}
         words.update(method=_words(["exact"] * count), end=_words([""] * count))
-        failure = np.where(runs.failed, FAILED, OK)
+        failure = np.where(runs.failed, INTERNAL, OK)  # a finite problem the integral gives no number for: a bug
         messages = [
             "the exact first integral gave no finite number for this case" if bad else "" for bad in runs.failed
         ]
