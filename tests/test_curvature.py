@@ -127,9 +127,9 @@ def test_energy_balance_closes_at_every_accepted_step(example2):
     result, outcome = simulate_curvature(example2, record=True)
     track, scale, g = example2.track, example2.track.length_scale, example2.gravity
     path = outcome.trajectories[0]
-    s = np.array(path.y) * scale
-    kinetic = 0.5 * np.array(path.yp) ** 2 * g * scale
-    dissipated = np.array(path.q) * g * scale
+    s = np.array(path.y)[:, 0] * scale  # the block is the one component
+    kinetic = 0.5 * np.array(path.yp)[:, 0] ** 2 * g * scale
+    dissipated = np.array(path.q)[:, 0] * g * scale
     _, z = track.position(s)
     fall = g * (float(track.position(0.0)[1]) - z)
     assert len(path.y) > 10
@@ -176,6 +176,7 @@ def test_lanes_advance_independently():
     mu = np.array([0.3, 0.6])
 
     class TwoFrictions:
+        components = 1
         monitors = ()
 
         def bind(self, lanes):
@@ -184,7 +185,7 @@ def test_lanes_advance_independently():
                 resist = mu[lanes] * (np.cos(beta) + yp * yp * scale * track.curvature(y * scale))
                 return np.sin(beta) - resist, resist * yp
 
-            return rhs, lambda y, yp: np.empty((0,) + np.shape(y))
+            return rhs, lambda y, yp: np.empty((0, *np.shape(y)[:-2], np.shape(y)[-1]))
 
     events = (curvature.Reach("foot", np.full(2, track.length / scale)), curvature.Halt())
     outcome = curvature.integrate(TwoFrictions(), events, np.zeros(2), np.zeros(2))

@@ -4,12 +4,15 @@ import json
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
 import runout
 import runout.api
 from runout.cli import main
+from runout.physics.curvature import NonFiniteState
+from runout.physics.friction import CoulombLanes
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 FRAGILE_MU = 0.123  # the friction coefficient of the case that breaks its batch
@@ -48,12 +51,33 @@ def test_a_batch_that_fails_keeps_the_results_of_its_other_cases(fragile_batches
     assert results[0].to_dict() == runout.simulate(case_with_mu(0.2)).to_dict()
 
 
-def test_a_numpy_warning_in_the_engine_is_one_error_line_for_its_case(fragile_batches, tmp_path):
-    def warn():
-        warnings.warn("overflow encountered in multiply", RuntimeWarning, stacklevel=1)
-        raise AssertionError("the command line must raise the warning as an error")
+@pytest.fixture
+def fragile_law(monkeypatch):
+    """Coulomb's lanes give no number for the fragile case once it moves at y' > 0.05 (as a law
+    outside its domain would): the method of curvature cannot go on from there."""
+    real = CoulombLanes.resistance
 
-    fragile_batches["raise"] = warn
+    def resistance(self, normal_over_weight, speed):
+        fragile = (self.mu == FRAGILE_MU) & (speed > 0.05)
+        return np.where(fragile, np.log(-np.abs(speed)), real(self, normal_over_weight, speed))
+
+    monkeypatch.setattr(CoulombLanes, "resistance", resistance)
+
+
+def test_a_case_that_gives_non_finite_numbers_fails_alone_in_the_library(fragile_law):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy warning escapes the engine
+        results = runout.simulate([case_with_mu(0.2), case_with_mu(FRAGILE_MU), case_with_mu(0.3)], errors="return")
+    assert [type(result).__name__ for result in results] == ["Result", "SimulationError", "Result"]
+    assert isinstance(results[1].__cause__, NonFiniteState)
+    assert not results[1].internal
+    assert results[1].reason.startswith("the method of curvature met a non-finite number at τ = ")
+    assert results[1].reason.endswith(": the track or the basal law gives no number there")
+    assert results[0].to_dict() == runout.simulate(case_with_mu(0.2)).to_dict()
+    assert results[2].to_dict() == runout.simulate(case_with_mu(0.3)).to_dict()
+
+
+def test_a_non_finite_number_in_the_engine_is_one_error_line_for_its_case(fragile_law, tmp_path):
     path = tmp_path / "three.yaml"
     path.write_text(
         "\n---\n".join(
@@ -66,7 +90,5 @@ def test_a_numpy_warning_in_the_engine_is_one_error_line_for_its_case(fragile_ba
     assert caught == []
     assert result.exit_code == 1
     assert [json.loads(line)["document"] for line in result.stdout.splitlines()] == [1, 3]
-    assert result.stderr == (
-        f"error: {path}: document 2: internal error (RuntimeWarning: overflow encountered in multiply);"
-        " rerun with --debug and report it\n"
-    )
+    assert result.stderr.startswith(f"error: {path}: document 2: the method of curvature met a non-finite number at")
+    assert result.stderr.count("\n") == 1

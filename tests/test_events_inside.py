@@ -5,13 +5,14 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from runout.physics.curvature import Settings, integrate
+from runout.physics.curvature import Event, Settings, integrate
 
 
 @dataclass(frozen=True)
 class Coasting:
     """``y'' = 0``: the method of curvature is exact, and its steps grow as fast as allowed."""
 
+    components = 1
     monitors = ()
 
     def bind(self, lanes):
@@ -19,13 +20,13 @@ class Coasting:
             return np.zeros_like(y), np.zeros_like(y)
 
         def observe(y, yp):
-            return np.empty((0, *np.shape(y)))
+            return np.empty((0, *np.shape(y)[:-2], np.shape(y)[-1]))
 
         return rhs, observe
 
 
 @dataclass(frozen=True)
-class Bump:
+class Bump(Event):
     """``h² − (y − c)²``: positive only within ``h`` of ``c``, a dip narrower than the steps."""
 
     centre: float
@@ -34,18 +35,15 @@ class Bump:
     name: str = "bump"
 
     def value(self, lanes, y, yp, ypp):
-        return self.half_width**2 - (y - self.centre) ** 2, -2.0 * (y - self.centre) * yp
-
-    def settle(self, lanes, y, yp):
-        return y, yp
+        return self.half_width**2 - (y[0] - self.centre) ** 2, -2.0 * (y[0] - self.centre) * yp[0]
 
 
 @dataclass(frozen=True)
-class Far:
+class Far(Event):
     name: str = "far"
 
     def value(self, lanes, y, yp, ypp):
-        return y - 10.0, yp
+        return y[0] - 10.0, yp[0]
 
     def settle(self, lanes, y, yp):
         return np.full_like(y, 10.0), yp

@@ -9,7 +9,6 @@ from __future__ import annotations
 import importlib
 import os
 import sys
-import warnings
 
 import click
 
@@ -71,12 +70,9 @@ class LazyGroup(click.Group):
         """No Python traceback for the user: an unexpected error is one line (``--debug`` shows it).
 
         A reader that stops early (``runout simulate ... | head -1``) ends the run quietly, status 0.
-        A numpy ``RuntimeWarning`` is raised as an error, so that it fails its own case only.
         """
         try:
-            with warnings.catch_warnings():  # a numpy warning is a failure of its case, not lines of source
-                warnings.simplefilter("error", RuntimeWarning)
-                return super().invoke(ctx)
+            return super().invoke(ctx)
         except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort):
             raise
         except BrokenPipeError:

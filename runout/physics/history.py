@@ -65,7 +65,8 @@ def _curve_rows(problem: Problem, lanes, outcome, dt: float | None) -> dict:
     ell, g = float(lanes.scale[0]), problem.gravity
     time_unit, speed_unit = float(lanes.time_scale[0]), float(lanes.speed_scale[0])
     state = outcome.solution(0)(_curve_times(outcome, None if dt is None else dt / time_unit))
-    s = state["y"] * ell
+    block = {name: state[name][0] for name in ("y", "yp", "ypp")}  # the block's component
+    s = block["y"] * ell
     x, z = problem.track.position(s)
     return {
         "t": state["tau"] * time_unit,
@@ -73,8 +74,8 @@ def _curve_rows(problem: Problem, lanes, outcome, dt: float | None) -> dict:
         "x": np.asarray(x, dtype=float),
         "z": np.asarray(z, dtype=float),
         "slope": np.asarray(problem.track.slope(s), dtype=float),
-        "v": state["yp"] * speed_unit,
-        "a_t": state["ypp"] * g,
+        "v": block["yp"] * speed_unit,
+        "a_t": block["ypp"] * g,
         "N_over_W": state["N_over_W"],
     }
 

@@ -102,11 +102,16 @@ class RunoutLanes:
     friction: object  #: FrictionLanes
     centripetal: np.ndarray  #: 1 where the normal force has its curvature term v²κ, 0 where not (N = W cos β)
 
+    #: one component per lane: the block
+    components = 1
     #: speed ``y'``, amplification ``N / (W cos β)`` and ``N / W``, whose maxima are wanted
     monitors = ("v", "amplification", "N_over_W")
 
     def bind(self, lanes):
-        """The equations of motion and the monitors of the lanes ``lanes``; ``d = (T/W) y'``."""
+        """The equations of motion and the monitors of the lanes ``lanes``; ``d = (T/W) y'``.
+
+        ``y`` is ``(1, lanes)`` or ``(rows, 1, lanes)``: the lanes' parameters broadcast on it.
+        """
         track, law, centripetal = self.track.take(lanes), self.friction.take(lanes), self.centripetal[lanes]
 
         def rhs(y, yp):
@@ -116,6 +121,7 @@ class RunoutLanes:
             return np.sin(slope_angle) - resist, resist * yp
 
         def observe(y, yp):
+            y, yp = y[..., 0, :], yp[..., 0, :]  # the block's component
             slope_angle, curvature = track.geometry(y)
             cos_slope = np.cos(slope_angle)
             normal = cos_slope + centripetal * yp * yp * curvature

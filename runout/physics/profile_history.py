@@ -34,7 +34,8 @@ def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
     local = (_times(start, start + end * time_unit, dt, start + nodes * time_unit) - start) / time_unit  # n dt
     local = np.unique(np.clip(np.concatenate((local, peaks, [0.0, end])), 0.0, end))
     state = outcome.solution(lane)(local)
-    s = origin + direction * state["y"] * scale
+    block = {name: state[name][0] for name in ("y", "yp", "ypp")}  # the block's component
+    s = origin + direction * block["y"] * scale
     x, z = ground.position(s)
     return {
         "t": start + state["tau"] * time_unit,
@@ -42,8 +43,8 @@ def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
         "x": np.asarray(x, dtype=float),
         "z": np.asarray(z, dtype=float),
         "slope": np.asarray(ground.slope(s, direction), dtype=float),  # at a corner, the plane it is on
-        "v": state["yp"] * speed_unit,
-        "a_t": state["ypp"] * gravity,
+        "v": block["yp"] * speed_unit,
+        "a_t": block["ypp"] * gravity,
         "N_over_W": state["N_over_W"],
     }
 

@@ -28,12 +28,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
 from .curvature import Halt, Reach, Settings, integrate
 from .lanes import MixedLaws, RunoutLanes, grouped
+from .profile_events import Corners, LiftOff, concave_factor, corner_turn, is_notch
+from .profile_runout import ProfileRunout
+from .profile_track import ProfileLanes, ProfileTrack
 from .runout import IntegrationFailure, Problem, Runout, at_rest
 from .survey import SAME_POINT, SurveyGround
 
@@ -48,230 +50,6 @@ V_NOTCH_CLIMB = 0.01
 #: bounces shorten geometrically without end, each costing e_t of the tangential speed: below
 #: this the block is in contact (rockfall codes' "minimum velocity", e.g. RocFall's 0.1 m/s).
 BOUNCE_SPEED = 0.1
-
-
-@dataclass(frozen=True)
-class ProfileTrack:
-    """A profile from its release point on: ``s`` is the arc length from the release, +x positive."""
-
-    ground: SurveyGround  #: a :class:`~.polyline.PolylineGround` or a :class:`~.profile.SplineGround`
-    release: float  #: arc length of the release from the first point [m]
-    foot: float  #: arc length of the foot from the first point [m]
-    restitution_normal: float = 0.0
-    restitution_tangential: float = 1.0
-
-    @classmethod
-    def lanes(cls, tracks, length_scales):
-        origin = np.array([track.release for track in tracks])
-        return ProfileLanes.of([track.ground for track in tracks], origin, np.ones(len(tracks)), length_scales)
-
-    @property
-    def length(self) -> float:
-        """Arc length from the release to the foot [m] (negative if the foot lies behind)."""
-        return self.foot - self.release
-
-    @cached_property
-    def length_scale(self) -> float:
-        return max(self.ground.length, 1e-3)
-
-    @property
-    def surveyed_length(self) -> float:
-        """Arc length from the release to the last surveyed point [m]."""
-        return self.ground.length - self.release
-
-    @property
-    def smoothing_rms(self) -> float:
-        """RMS vertical misfit of the ground line read to the survey [m]."""
-        return self.ground.smoothing_rms
-
-    @property
-    def reading(self) -> str:
-        """How the survey is read: ``polyline`` (planes between the points) or ``smooth``."""
-        return self.ground.reading
-
-    @cached_property
-    def release_slope(self) -> float:
-        """The slope the block starts on: the ground's ahead in +x; 0 at the bottom of a V-notch,
-        where the ground rises on both sides and a block at rest stays."""
-        behind, ahead = float(self.ground.slope(self.release, -1.0)), float(self.ground.slope(self.release, 1.0))
-        return 0.0 if behind > 0.0 > ahead else ahead
-
-    @cached_property
-    def release_curvature(self) -> float:
-        return float(self.ground.curvature(self.release))
-
-    def slope(self, s):
-        return self.ground.slope(self.release + np.asarray(s, dtype=float))
-
-    def curvature(self, s):
-        return self.ground.curvature(self.release + np.asarray(s, dtype=float))
-
-    def position(self, s):
-        return self.ground.position(self.release + np.asarray(s, dtype=float))
-
-    def displacement(self, s):
-        x, z = self.position(s)
-        x0, z0 = self.position(0.0)
-        return x - x0, z - z0
-
-    def arc_length_at_slope(self, slope: float) -> float:
-        grid = np.linspace(self.release, self.ground.length, 4001)
-        below = np.flatnonzero(self.ground.slope(grid) <= slope)
-        return float(grid[below[0]] - self.release) if below.size else self.ground.length - self.release
-
-
-@dataclass(frozen=True)
-class ProfileLanes:
-    """Profiles as lanes of a phase: position ``s = origin + d y ℓ``, slope seen ``d β(s)``."""
-
-    grounds: tuple
-    ground_of: np.ndarray  #: index into grounds per lane
-    origin: np.ndarray  #: arc length from the first point where the phase starts [m]
-    direction: np.ndarray  #: +1 moving in +x, −1 in −x
-    scale: np.ndarray  #: ℓ [m]
-
-    @classmethod
-    def of(cls, grounds, origin, direction, scale) -> ProfileLanes:
-        unique = list(dict.fromkeys(grounds))
-        index = np.array([unique.index(ground) for ground in grounds])
-        return cls(
-            tuple(unique), index, np.asarray(origin, float), np.asarray(direction, float), np.asarray(scale, float)
-        )
-
-    def take(self, lanes) -> ProfileLanes:
-        return ProfileLanes(
-            self.grounds, self.ground_of[lanes], self.origin[lanes], self.direction[lanes], self.scale[lanes]
-        )
-
-    def geometry(self, y):
-        s = self.origin + self.direction * y * self.scale
-        if len(self.grounds) == 1:
-            slope, curvature = self.grounds[0].geometry(s, self.direction)
-        else:
-            slope, curvature = np.empty(np.shape(s)), np.empty(np.shape(s))
-            direction = np.broadcast_to(self.direction, np.shape(s))
-            for index, ground in enumerate(self.grounds):
-                mine = np.broadcast_to(self.ground_of == index, np.shape(s))
-                slope[mine], curvature[mine] = ground.geometry(s[mine], direction[mine])
-        return self.direction * slope, curvature * self.scale
-
-
-@dataclass(frozen=True)
-class LiftOff:
-    """``N/W`` falls to 0: the block leaves the ground."""
-
-    system: RunoutLanes
-    name: str = "lift-off"
-    inside = True  #: N/W may dip below 0 and back within one step
-
-    def value(self, lanes, y, yp, ypp):
-        _, observe = self.system.bind(lanes)
-        delta = 1e-7
-        normal = observe(y, yp)[2]
-        ahead = observe(y + delta * yp, yp + delta * ypp)[2]
-        return -normal, -(ahead - normal) / delta
-
-    def settle(self, lanes, y, yp):
-        return y, yp
-
-
-def corner_turn(before, after, direction):
-    """How much the slope seen in ``direction`` falls through a corner with ground slopes ``before``
-    and ``after`` [rad] (+x convention) on the sides it comes from and goes to: > 0 concave."""
-    return direction * (before - after)
-
-
-def concave_factor(turn, mu, curved):
-    """The speed's factor through a concave corner turning by ``turn`` > 0: ``e^{−µΔβ}``, v² times
-    ``e^{−2µΔβ}`` (SPEC §3.1, the limit of a tangent arc of any radius), 1 without the curvature
-    term (``curved`` false) or at a convex corner (``turn`` ≤ 0). Arrays or numbers."""
-    return np.where(np.asarray(curved) & (np.asarray(turn) > 0.0), np.exp(-np.asarray(mu) * turn), 1.0)
-
-
-def is_notch(before, after, direction):
-    """Whether a corner is a V-notch seen in ``direction``: down into it, up out of it."""
-    return (direction * np.asarray(before) > 0.0) & (direction * np.asarray(after) < 0.0)
-
-
-@dataclass(frozen=True)
-class Corners:
-    """The corners of the lanes' grounds (breaks of slope of a polyline, the ends of the survey),
-    met in the direction of motion: an event that applies the concave corner's rule and goes on.
-
-    Through an ordinary concave corner, where the slope seen falls by ``Δβ``, the speed is
-    multiplied by ``e^{−µΔβ}`` (1 with the curvature term off) and the lane goes on to the next
-    corner. The phase ends at the corners where more happens, for :func:`_corner` to act on:
-    a convex one with the curvature term on (a take-off), an end of the survey, the foot, a
-    V-notch (the ground rising on both sides). The corners of all grounds are one flat array;
-    ``ahead`` is each lane's next corner in it, moved on as the lane passes one.
-    """
-
-    arc: np.ndarray  #: arc lengths of the corners [m], ground by ground
-    left: np.ndarray  #: slope on the −x side of each corner [rad]
-    right: np.ndarray  #: slope on the +x side of each corner [rad]
-    ending: np.ndarray  #: per corner: the end of a survey
-    first: np.ndarray  #: per lane: index of its ground's first corner
-    last: np.ndarray  #: per lane: index of its ground's last corner
-    ahead: np.ndarray  #: per lane: index of the next corner ahead (changed as the lane passes corners)
-    foot: np.ndarray  #: per lane: index of its foot corner, not yet passed, or −1
-    origin: np.ndarray  #: per lane: arc length where the phase starts [m]
-    direction: np.ndarray
-    scale: np.ndarray  #: ℓ [m]
-    mu: np.ndarray  #: the basal law's Coulomb coefficient
-    curved: np.ndarray  #: the normal force has its curvature term
-    name: str = "corner"
-
-    @classmethod
-    def of(cls, lanes: list) -> Corners:
-        grounds = list(dict.fromkeys(lane.ground for lane in lanes))
-        sizes = np.array([ground.corners.size for ground in grounds])
-        offsets = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-        arc = np.concatenate([ground.corners for ground in grounds])
-        left = np.concatenate([ground.corner_slopes[0] for ground in grounds])
-        right = np.concatenate([ground.corner_slopes[1] for ground in grounds])
-        ending = np.concatenate([np.isin(np.arange(size), (0, size - 1)) for size in sizes])
-        which = np.array([grounds.index(lane.ground) for lane in lanes])
-        ahead, foot = [], []
-        for lane, offset in zip(lanes, offsets[which]):
-            corners, tolerance = lane.ground.corners, SAME_POINT * max(lane.ground.length, 1.0)
-            if lane.direction > 0:  # the first corner strictly ahead
-                ahead.append(offset + int(np.searchsorted(corners, lane.s + tolerance, side="right")))
-            else:
-                ahead.append(offset + int(np.searchsorted(corners, lane.s - tolerance, side="left")) - 1)
-            at_foot = np.flatnonzero(np.abs(corners - lane.track.foot) <= tolerance)
-            passed = lane.v_foot is not None or lane.direction < 0
-            foot.append(offset + int(at_foot[0]) if at_foot.size and not passed else -1)
-        return cls(
-            arc, left, right, ending, offsets[which], offsets[which] + sizes[which] - 1,
-            np.array(ahead), np.array(foot),
-            np.array([lane.s for lane in lanes]), np.array([lane.direction for lane in lanes]),
-            np.array([lane.track.length_scale for lane in lanes]),
-            np.array([lane.problem.friction.mu for lane in lanes]),
-            np.array([lane.problem.curvature for lane in lanes]),
-        )  # fmt: skip
-
-    def _target(self, lanes):
-        """``y`` of each lane's next corner, inf if there is none."""
-        index = self.ahead[lanes]
-        inside = (index >= self.first[lanes]) & (index <= self.last[lanes])
-        arc = self.arc[np.clip(index, 0, self.arc.size - 1)]
-        return np.where(inside, np.abs(arc - self.origin[lanes]) / self.scale[lanes], np.inf)
-
-    def value(self, lanes, y, yp, ypp):
-        return y - self._target(lanes), yp
-
-    def settle(self, lanes, y, yp):
-        return np.broadcast_to(self._target(lanes), np.shape(y)).copy(), yp
-
-    def apply(self, lanes, y, yp):
-        index, direction = self.ahead[lanes], self.direction[lanes]
-        before = np.where(direction > 0, self.left[index], self.right[index])
-        after = np.where(direction > 0, self.right[index], self.left[index])
-        turn, curved = corner_turn(before, after, direction), self.curved[lanes]
-        notch = is_notch(before, after, direction)
-        ended = self.ending[index] | (index == self.foot[lanes]) | notch | (curved & (turn < 0.0))
-        self.ahead[lanes] = np.where(ended, index, index + direction.astype(int))
-        return y, np.where(ended, yp, yp * concave_factor(turn, self.mu[lanes], curved)), ended
 
 
 @dataclass
@@ -403,7 +181,7 @@ def _end_of_phase(lane: Lane, outcome, index, events, scale, gravity, record) ->
     """Move the lane to where its phase ended, keep its peaks, and act on the event."""
     code = int(outcome.ended[index])
     if code < 0:
-        raise IntegrationFailure()
+        raise outcome.failure(index) or IntegrationFailure()
     speed_scale = math.sqrt(gravity * scale)
     travelled = float(outcome.y[index]) * scale
     if record:
@@ -572,74 +350,5 @@ def _result(problem: Problem, lane) -> Runout:
         phases=tuple(lane.phases),
     )
 
-
-@dataclass(frozen=True)
-class ProfileRunout(Runout):
-    """A run on a profile: the stop where the motion ended, and how it got there."""
-
-    end: str = "rest"  #: rest, flat (past the survey), oscillating, bouncing or unbounded
-    stop_point: tuple | None = None
-    flat_start: tuple | None = None  #: (t, s, speed, direction) where the run-out beyond the survey begins
-    turns: tuple = ()  #: (x, z, t) of each reversal
-    reach_point: tuple | None = None  #: (x, z, t) of the furthest point in +x; None if unbounded
-    phases: tuple = field(default=(), repr=False, compare=False)  #: ground phases, kept when recorded
-
-    def history(self, dt: float | None = None):
-        """The time history (solved with ``record=True``), see :mod:`.profile_history`."""
-        from .profile_history import profile_history
-
-        return profile_history(self, dt)
-
-    @property
-    def unbounded(self) -> bool:
-        return self.end == "unbounded"
-
-    @property
-    def stop(self):
-        """Where the block rests; None if it never does (unbounded, or oscillating without end)."""
-        if not self.released:
-            return self.release
-        return None if self.end in ENDLESS else self.stop_point
-
-    @property
-    def reach(self):
-        """The furthest point downhill (+x) the block reaches, and when: ``(x, z, t)``; the release
-        for a block that does not move; None for an unbounded run-out."""
-        if not self.released:
-            return (*self.release, 0.0)
-        return self.reach_point
-
-    @property
-    def foot(self) -> tuple[float, float]:
-        x, z = self.problem.track.ground.position(self.problem.track.foot)
-        return float(x), float(z)
-
-    @property
-    def H(self) -> float:
-        if self.end in ENDLESS:
-            return math.nan
-        if self.stop is None:
-            return 0.0 - (float(self.problem.track.ground.height(np.inf)) - self.release[1])
-        return 0.0 - (self.stop[1] - self.release[1])
-
-    @property
-    def L(self) -> float:
-        if self.end in ENDLESS:
-            return math.nan
-        return math.inf if self.stop is None else self.stop[0] - self.release[0]
-
-    @property
-    def H_over_L(self) -> float | None:
-        if not self.released or self.L == 0.0 or math.isnan(self.L):
-            return None
-        return self.H / abs(self.L)
-
-    @property
-    def transition_point(self):
-        return None
-
-
-#: Ends of a run at which the block has no rest point: the caps on reversals and on flights in a row.
-ENDLESS = ("oscillating", "bouncing")
 
 ProfileTrack.solve = staticmethod(solve_profiles)  # a family with a motion of its own (see runout.solve_curvature)

@@ -304,7 +304,7 @@ def solve_one_way(problems, settings: Settings = Settings(), record: bool = Fals
     for lane, index in enumerate(moving):
         try:
             if not (ended["foot"][lane] or ended["stop"][lane]):
-                raise IntegrationFailure()
+                raise outcome.failure(lane) or IntegrationFailure()
             results[index] = _lane_result(problems[index], lanes, outcome, lane, bool(ended["foot"][lane]))
         except Exception as error:  # noqa: BLE001
             results[index] = error
