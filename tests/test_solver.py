@@ -143,3 +143,8 @@ def test_an_event_in_either_direction_is_refused():
 
     with pytest.raises(ValueError, match="direction must be -1 or \\+1, got 0"):
         integrate(Falling(), (Either(),), np.ones(1), np.zeros(1))
+
+
+def test_an_initial_state_of_the_wrong_number_of_components_is_refused():
+    with pytest.raises(ValueError, match="y0 has 1 components per lane; the system has 2"):
+        CurvatureSolver(CoupledOscillators(), (), np.zeros(3), np.zeros(3))

@@ -158,6 +158,8 @@ class CurvatureSolver:
     def _start(self, y0, yp0, record):
         y0 = np.asarray(y0, dtype=float)
         y0 = np.atleast_1d(y0)[np.newaxis] if y0.ndim < 2 else y0
+        if y0.shape[0] != self.system.components:
+            raise ValueError(f"y0 has {y0.shape[0]} components per lane; the system has {self.system.components}")
         yp0 = np.broadcast_to(np.asarray(yp0, dtype=float), y0.shape).copy()
         components, count = y0.shape
         lanes = np.arange(count)
