@@ -11,6 +11,7 @@ import numpy as np
 
 from .history import MAX_ROWS, History
 from .profile_motion import ProfileRunout
+from .profile_runout import GroundPhase
 
 #: Rows drawn along one flight.
 FLIGHT_ROWS = 60
@@ -24,8 +25,9 @@ def _times(start: float, end: float, dt: float | None, default) -> np.ndarray:
     return np.concatenate(([start], grid[(grid > start) & (grid < end)], [end]))
 
 
-def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
-    outcome, lane, origin, direction, start, scale, gravity = phase
+def _phase_rows(run: ProfileRunout, phase: GroundPhase, dt) -> dict:
+    outcome, lane, origin, direction = phase.outcome, phase.lane, phase.origin, phase.direction
+    start, scale, gravity = phase.start, phase.scale, phase.gravity
     ground = run.problem.track.ground
     time_unit, speed_unit = float(np.sqrt(scale / gravity)), float(np.sqrt(gravity * scale))
     nodes = np.asarray(outcome.trajectories[lane].tau)

@@ -22,6 +22,10 @@ and ends at one of these events:
   geometrically without end.
   Beyond an end the run-out is the basal law's flat run-out in closed form
   (``ran_past_profile``).
+
+This module has the motion (the lanes, their phases, flights and landings); the track and
+its lanes are in :mod:`.profile_track`, the events of a ground phase in :mod:`.profile_events`,
+the result in :mod:`.profile_runout`.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ import numpy as np
 from .curvature import Halt, Reach, Settings, integrate
 from .lanes import MixedLaws, RunoutLanes, grouped
 from .profile_events import Corners, LiftOff, concave_factor, corner_turn, is_notch
-from .profile_runout import ProfileRunout
+from .profile_runout import GroundPhase, ProfileRunout
 from .profile_track import ProfileLanes, ProfileTrack
 from .runout import IntegrationFailure, Problem, Runout, at_rest
 from .survey import SAME_POINT, SurveyGround
@@ -67,7 +71,7 @@ class Lane:
     t_foot: float | None = None
     peaks: dict = field(default_factory=lambda: {"v": 0.0, "amplification": -math.inf, "N_over_W": -math.inf})
     flights: list = field(default_factory=list)
-    phases: list = field(default_factory=list)  #: (outcome, lane, origin, direction, t0, ℓ, g) for histories
+    phases: list = field(default_factory=list)  #: GroundPhase records, for histories
     end: str | None = None  #: "rest", "oscillating", "bouncing", "unbounded", "flat" (or "failed") once finished
     error: Exception | None = None
     stop: tuple | None = None
@@ -185,7 +189,7 @@ def _end_of_phase(lane: Lane, outcome, index, events, scale, gravity, record) ->
     speed_scale = math.sqrt(gravity * scale)
     travelled = float(outcome.y[index]) * scale
     if record:
-        lane.phases.append((outcome, index, lane.s, lane.direction, lane.time, scale, gravity))
+        lane.phases.append(GroundPhase(outcome, index, lane.s, lane.direction, lane.time, scale, gravity))
     lane.s += lane.direction * travelled
     lane.path += travelled
     lane.speed = max(float(outcome.yp[index]), 0.0) * speed_scale

@@ -7,7 +7,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .curvature import Outcome
 from .runout import Runout
+
+
+@dataclass(frozen=True)
+class GroundPhase:
+    """One ground phase of a lane, kept for its time history: lane ``lane`` of the integration
+    ``outcome``, from the arc length ``origin`` [m] in ``direction`` (±1), starting at ``start`` [s],
+    with the length scale ``scale`` [m] and gravity [m/s²]."""
+
+    outcome: Outcome
+    lane: int
+    origin: float
+    direction: float
+    start: float
+    scale: float
+    gravity: float
 
 
 @dataclass(frozen=True)
@@ -19,7 +35,7 @@ class ProfileRunout(Runout):
     flat_start: tuple | None = None  #: (t, s, speed, direction) where the run-out beyond the survey begins
     turns: tuple = ()  #: (x, z, t) of each reversal
     reach_point: tuple | None = None  #: (x, z, t) of the furthest point in +x; None if unbounded
-    phases: tuple = field(default=(), repr=False, compare=False)  #: ground phases, kept when recorded
+    phases: tuple = field(default=(), repr=False, compare=False)  #: GroundPhase records, kept when recorded
 
     def history(self, dt: float | None = None):
         """The time history (solved with ``record=True``), see :mod:`.profile_history`."""
