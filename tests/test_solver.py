@@ -132,17 +132,50 @@ def test_every_event_has_the_protocol_defaults():
     assert ended.tolist() == [True, True]
 
 
-def test_an_event_in_either_direction_is_refused():
-    @dataclass(frozen=True)
-    class Either(Event):
-        name: str = "either"
-        direction = 0
+@dataclass(frozen=True)
+class Spring:
+    """``y'' = −y``: from ``(y0, y0')`` the solution is ``y0 cos τ + y0' sin τ``."""
 
-        def value(self, lanes, y, yp, ypp):
-            return y[0], yp[0]
+    components = 1
+    monitors = ()
 
-    with pytest.raises(ValueError, match="direction must be -1 or \\+1, got 0"):
-        integrate(Falling(), (Either(),), np.ones(1), np.zeros(1))
+    def bind(self, lanes):
+        def rhs(y, yp):
+            return -y, np.zeros_like(y)
+
+        return rhs, lambda y, yp: np.empty((0, np.shape(y)[-1]))
+
+
+@dataclass(frozen=True)
+class Zero(Event):
+    """``y = 0`` in the given direction."""
+
+    direction: int = 0
+    name: str = "zero"
+
+    def value(self, lanes, y, yp, ypp):
+        return y[0], yp[0]
+
+    def settle(self, lanes, y, yp):
+        return np.zeros_like(y), yp
+
+
+@pytest.mark.parametrize(
+    "direction,start,expected",
+    [(0, -0.5, math.atan(0.5)), (0, 0.5, math.pi - math.atan(0.5)), (1, -0.5, math.atan(0.5)),
+     (-1, 0.5, math.pi - math.atan(0.5))],
+)  # fmt: skip
+def test_an_event_of_direction_0_is_met_from_either_side(direction, start, expected):
+    """From y = ∓0.5 rising at 1 the first zero is met going up (from below), or going down (from
+    above): direction 0 takes either, as +1 and −1 do from their sides."""
+    outcome = integrate(Spring(), (Zero(direction),), np.full(2, start), np.ones(2))
+    assert_allclose(outcome.tau, expected, rtol=1e-9)
+    assert outcome.ended_by("zero").all()
+
+
+def test_an_event_of_another_direction_is_refused():
+    with pytest.raises(ValueError, match="direction must be -1, 0 or \\+1, got 2"):
+        integrate(Spring(), (Zero(2),), np.ones(1), np.zeros(1))
 
 
 def test_an_initial_state_of_the_wrong_number_of_components_is_refused():

@@ -1,12 +1,13 @@
 """Events of the integrator: one base class, the two every block has, and how they are located.
 
 An event is a function ``g`` of a lane's state that crosses 0 at it, in its ``direction``
-(+1: from below, as a foot is reached; −1: from above, as a speed falls to 0), as the
-events of scipy's ``solve_ivp``. A ``terminal`` event ends the lanes that meet it; the
-others ``apply`` a change of state (a corner takes speed, a bounce turns it) and the lane
-goes on, unless ``apply`` says it ends there. An event with ``inside = True`` is also looked
-for inside a step whose ends are both before it: where the cubic through ``g``'s ends and
-rates peaks above 0 (a dip of N/W below 0 within one step).
+(+1: from below, as a foot is reached; −1: from above, as a speed falls to 0; 0: either
+way, from the side the lane is on), as the events of scipy's ``solve_ivp``. A ``terminal``
+event ends the lanes that meet it; the others ``apply`` a change of state (a corner takes
+speed, a bounce turns it) and the lane goes on, unless ``apply`` says it ends there. An
+event with ``inside = True`` is also looked for inside a step whose ends are both before
+it: where the cubic through ``g``'s ends and rates peaks above 0 (a dip of N/W below 0
+within one step).
 
 Events are located on the extrapolated step itself, by Newton's method on the macro-step
 size, so as accurately as the integration.
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .extrapolation import extrapolated_step
-from .lane_state import Segment
+from .lane_state import LaneState, Segment
 
 
 class Event:
@@ -45,12 +46,21 @@ class Event:
     def apply(self, lanes, y, yp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return y, yp, np.full(np.shape(y)[-1], self.terminal)
 
-    def signed(self, lanes, y, yp, ypp) -> tuple[np.ndarray, np.ndarray]:
-        """``g`` and its rate times ``direction``: negative before the event, ``>= 0`` at it."""
+    def orientation(self, start: LaneState):
+        """The factor (±1, per lane for direction 0) that makes ``g`` negative at the step's start
+        ``start`` and ``>= 0`` once the event has occurred: the event's ``direction``, or for
+        direction 0 the side each lane starts on (where ``g`` is 0 there, the side it leaves to)."""
+        if self.direction:
+            return self.direction
+        value, rate = self.value(start.lanes, start.y, start.yp, start.ypp)
+        return np.where(np.where(value != 0.0, value, rate) > 0.0, -1.0, 1.0)
+
+    def signed(self, orientation, lanes, y, yp, ypp) -> tuple[np.ndarray, np.ndarray]:
+        """``g`` and its rate times ``orientation`` (see :meth:`orientation`, for the lanes ``lanes``)."""
         value, rate = self.value(lanes, y, yp, ypp)
-        if self.direction == 1:
+        if np.ndim(orientation) == 0 and orientation == 1:
             return value, rate
-        return -value, -rate
+        return orientation * value, orientation * rate
 
 
 @dataclass(frozen=True)
@@ -88,10 +98,15 @@ class Halt(Event):
 
 
 def check_events(events) -> None:
-    """Refuse events the loop cannot locate: a direction other than ±1."""
+    """Refuse an event whose direction is not one of −1, 0, +1."""
     for event in events:
-        if event.direction not in (-1, 1):
-            raise ValueError(f"event {event.name!r}: direction must be -1 or +1, got {event.direction!r}")
+        if event.direction not in (-1, 0, 1):
+            raise ValueError(f"event {event.name!r}: direction must be -1, 0 or +1, got {event.direction!r}")
+
+
+def _part(orientation, which):
+    """The orientation of the lanes ``which``."""
+    return orientation if np.ndim(orientation) == 0 else orientation[which]
 
 
 def settle_all(events, first, lanes, at_event) -> None:
@@ -119,10 +134,10 @@ def _hermite_root(g_start, g_end, rate_start, rate_end, step):
     return fraction * step
 
 
-def _event_value(system, event, lanes, state):
+def _event_value(system, event, orientation, lanes, state):
     """The event function and its rate at extrapolated states ``(y, y', q)``."""
     rhs, _ = system.bind(lanes)
-    return event.signed(lanes, state[0], state[1], rhs(state[0], state[1])[0])
+    return event.signed(orientation, lanes, state[0], state[1], rhs(state[0], state[1])[0])
 
 
 def locate(system, event, crossing: Segment):
@@ -135,8 +150,9 @@ def locate(system, event, crossing: Segment):
     corner), and a state beyond it, or its acceleration, is that of the other side.
     """
     start, span, lanes = crossing.start, crossing.span, crossing.start.lanes
-    g_start, rate_start = event.signed(lanes, start.y, start.yp, start.ypp)
-    g_end, rate_end = _event_value(system, event, lanes, crossing.end)
+    orientation = event.orientation(start)
+    g_start, rate_start = event.signed(orientation, lanes, start.y, start.yp, start.ypp)
+    g_end, rate_end = _event_value(system, event, orientation, lanes, crossing.end)
     low, high = np.zeros_like(span), span.copy()
     trial = _hermite_root(g_start, g_end, rate_start, rate_end, span)
     root, at_root = span.copy(), np.empty(crossing.end.shape)
@@ -144,7 +160,7 @@ def locate(system, event, crossing: Segment):
     for _ in range(30):
         rhs, _ = system.bind(lanes[todo])
         best, _, _ = extrapolated_step(rhs, *(part[..., todo] for part in start.start), trial)
-        value, rate = event.signed(lanes[todo], best[0], best[1], rhs(best[0], best[1])[0])
+        value, rate = event.signed(_part(orientation, todo), lanes[todo], best[0], best[1], rhs(best[0], best[1])[0])
         root[todo], at_root[..., todo] = trial, best
         same = np.sign(value) == np.sign(g_start[todo])
         low[todo] = np.where(same, trial, low[todo])
@@ -182,7 +198,8 @@ def inside_peak(system, event, step: Segment, at_end, candidates):
     """
     state, span, end = step.start, step.span, step.end
     g_end, rate_end = at_end
-    g_start, rate_start = event.signed(state.lanes, state.y, state.yp, state.ypp)
+    orientation = event.orientation(state)
+    g_start, rate_start = event.signed(orientation, state.lanes, state.y, state.yp, state.ypp)
     candidates = candidates & (g_start < 0.0) & (g_end < 0.0) & (rate_start > 0.0) & (rate_end < 0.0)
     if not candidates.any():
         return span, end
@@ -204,7 +221,8 @@ def inside_peak(system, event, step: Segment, at_end, candidates):
     rhs, _ = system.bind(state.lanes[which])
     shorter = t * state.step[which]
     at_peak, _, _ = extrapolated_step(rhs, *(part[..., which] for part in state.start), shorter)
-    value, _ = event.signed(state.lanes[which], at_peak[0], at_peak[1], rhs(at_peak[0], at_peak[1])[0])
+    at_rhs = rhs(at_peak[0], at_peak[1])[0]
+    value, _ = event.signed(_part(orientation, which), state.lanes[which], at_peak[0], at_peak[1], at_rhs)
     confirmed = value >= 0.0
     span, end = span.copy(), end.copy()
     span[which[confirmed]] = shorter[confirmed]
@@ -225,6 +243,7 @@ def earliest(system, events, crossings: Segment, crossed: np.ndarray):
     start, lanes, columns = crossings.start, crossings.start.lanes, np.arange(crossed.shape[1])
     span, end = crossings.span, crossings.end  # first the whole step, then up to the earliest event found
     todo = {code: np.flatnonzero(crossed[code]) for code in range(len(events))}
+    orientations = [event.orientation(start) for event in events]
     for _ in range(len(events) + 1):
         for code, which in todo.items():
             if which.size:
@@ -235,7 +254,7 @@ def earliest(system, events, crossings: Segment, crossed: np.ndarray):
         span, end = roots[first, columns], earliest_state
         todo = {}
         for code, event in enumerate(events):
-            value, _ = _event_value(system, event, lanes, earliest_state)
+            value, _ = _event_value(system, event, orientations[code], lanes, earliest_state)
             todo[code] = np.flatnonzero((value >= 0.0) & ~np.isfinite(roots[code]) & (first != code))
         if not any(which.size for which in todo.values()):
             break

@@ -202,7 +202,7 @@ class CurvatureSolver:
         factor = np.clip(0.9 * np.maximum(ratio, 1e-12) ** (-1.0 / ORDER), 0.2, 4.0)
         next_step = np.where(ok, state.step * factor, 0.25 * state.step)
         ypp_new, d_new = rhs(best[0], best[1])
-        values = [event.signed(state.lanes, best[0], best[1], ypp_new) for event in events]
+        values = [event.signed(event.orientation(state), state.lanes, best[0], best[1], ypp_new) for event in events]
         crossed = np.array([value >= 0.0 for value, _ in values]).reshape(len(events), -1) & accept
         span, end = state.step, best
         for code in self._inside:
