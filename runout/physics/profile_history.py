@@ -11,6 +11,7 @@ import numpy as np
 
 from .history import MAX_ROWS, History
 from .profile_motion import ProfileRunout
+from .profile_runout import GroundPhase
 
 #: Rows drawn along one flight.
 FLIGHT_ROWS = 60
@@ -24,8 +25,9 @@ def _times(start: float, end: float, dt: float | None, default) -> np.ndarray:
     return np.concatenate(([start], grid[(grid > start) & (grid < end)], [end]))
 
 
-def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
-    outcome, lane, origin, direction, start, scale, gravity = phase
+def _phase_rows(run: ProfileRunout, phase: GroundPhase, dt) -> dict:
+    outcome, lane, origin, direction = phase.outcome, phase.lane, phase.origin, phase.direction
+    start, scale, gravity = phase.start, phase.scale, phase.gravity
     ground = run.problem.track.ground
     time_unit, speed_unit = float(np.sqrt(scale / gravity)), float(np.sqrt(gravity * scale))
     nodes = np.asarray(outcome.trajectories[lane].tau)
@@ -34,7 +36,8 @@ def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
     local = (_times(start, start + end * time_unit, dt, start + nodes * time_unit) - start) / time_unit  # n dt
     local = np.unique(np.clip(np.concatenate((local, peaks, [0.0, end])), 0.0, end))
     state = outcome.solution(lane)(local)
-    s = origin + direction * state["y"] * scale
+    block = {name: state[name][0] for name in ("y", "yp", "ypp")}  # the block's component
+    s = origin + direction * block["y"] * scale
     x, z = ground.position(s)
     return {
         "t": start + state["tau"] * time_unit,
@@ -42,8 +45,8 @@ def _phase_rows(run: ProfileRunout, phase, dt) -> dict:
         "x": np.asarray(x, dtype=float),
         "z": np.asarray(z, dtype=float),
         "slope": np.asarray(ground.slope(s, direction), dtype=float),  # at a corner, the plane it is on
-        "v": state["yp"] * speed_unit,
-        "a_t": state["ypp"] * gravity,
+        "v": block["yp"] * speed_unit,
+        "a_t": block["ypp"] * gravity,
         "N_over_W": state["N_over_W"],
     }
 
