@@ -6,10 +6,12 @@ once for the whole batch. :class:`~.results.Result` (one row) and :class:`~.swee
 (all rows) are views of it; the records, the tables and CSV, ``Sweep.column``,
 back-analysis and ``probabilistic`` read the same arrays.
 
-A run reads as its model gives it (:func:`_base`: the motion, the peaks, the heights and
-lengths, the points); what follows from those (H/L, the travel angle, ``past_foot``, the
-motion's word, the regime) and from the case (µ and its angles, ξ, h, the release slope,
-the smoothing) is computed on the arrays (:meth:`RunColumns._derive`, :func:`_inputs`).
+A run reads as its model gives it (the motion, the peaks, the heights and lengths, the
+points: :data:`RUN_NUMBERS`, read off its result objects); what follows from those (H/L, the
+travel angle, ``past_foot``, the motion's word, the regime: :data:`DERIVED`) and from the
+case (µ and its angles, ξ, h, the release slope, the smoothing: :func:`_inputs`) is computed
+on the arrays. Each column is computed when first read, for the whole batch: a sweep that
+reads H/L reads no peaks, and a batch nobody reads costs nothing.
 """
 
 from __future__ import annotations
@@ -27,10 +29,18 @@ OK, REFUSED, FAILED, INTERNAL = 0, 1, 2, 3
 #: The run's own numbers, as its model gives them (NaN where the record has null).
 RUN_NUMBERS = (
     "v_foot", "v_max", "t_foot", "t_stop", "s_curve", "s_flat", "H", "L", "peak_amplification", "peak_N_over_W",
-    "foot_x", "foot_z", "stop_x", "stop_z", "reach_x", "reach_z", "reach_t", "reversals",
+    "reversals",
 )  # fmt: skip
-#: The run's points read when first asked for (what a study of the stop does not need).
-LATER_POINTS = ("release_x", "release_z", "transition_x", "transition_z")
+#: The run's points: the record's key, the result object's attribute and the columns.
+POINT_COLUMNS = {
+    "transition": ("transition_point", ("transition_x", "transition_z")),
+    "release": ("release", ("release_x", "release_z")),
+    "foot": ("foot", ("foot_x", "foot_z")),
+    "stop": ("stop", ("stop_x", "stop_z")),
+    "reach": ("reach", ("reach_x", "reach_z", "reach_t")),
+}
+POINTS = {key: columns for key, (_, columns) in POINT_COLUMNS.items()}
+LATER_POINTS = tuple(column for columns in POINTS.values() for column in columns)
 RUN_FLAGS = ("released", "reached_foot", "unbounded", "ran_past_profile")
 #: The numbers of the case, known for a value the engine failed too.
 INPUT_NUMBERS = (
@@ -53,33 +63,25 @@ RECORD = (
     "ran_past_profile", "smoothing_rms", "reading", "angular_acceleration_release",
 )  # fmt: skip
 NO_NUMBER = "the exact first integral gave no finite number for this case"
-#: Points of the records: the key and its columns.
-POINTS = {
-    "transition": ("transition_x", "transition_z"),
-    "release": ("release_x", "release_z"),
-    "foot": ("foot_x", "foot_z"),
-    "stop": ("stop_x", "stop_z"),
-    "reach": ("reach_x", "reach_z", "reach_t"),
-}
 
 
 class RunColumns:
-    """The runs of a batch in columns: ``number(key)`` (floats, NaN where none), ``flag(key)``,
-    ``word(key)``; ``flights[row]``; ``failure`` (:data:`OK`, :data:`REFUSED`, :data:`FAILED`,
+    """The runs of a batch in columns: ``column(key)`` (floats, NaN where the record has null;
+    flags; words), ``flights`` per run; ``failure`` (:data:`OK`, :data:`REFUSED`, :data:`FAILED`,
     :data:`INTERNAL`) and ``message`` per run.
 
-    ``later``, if given, maps keys to a function giving numbers when one is first read (the
-    peaks of an exact µ sweep) and the rows it gives no finite number for (they fail then).
-    It pickles as its arrays, the later numbers computed first; the model's own objects
-    (``runs``, ``source``) stay behind.
+    ``lazy`` maps keys to a function of the columns giving those keys' arrays (one or several)
+    when one is first read, or ``(arrays, rows it gives no finite number for)`` (they fail then:
+    the peaks of an exact µ sweep). The columns pickle as their arrays, every one computed
+    first; the model's own objects (``runs``, ``cases``, ``source``) stay behind.
     """
 
-    def __init__(self, numbers, flags, words, flights, failure, message, runs=None, later=None, source=None):
-        self.numbers, self.flags, self.words = dict(numbers), dict(flags), dict(words)
-        self.flights, self.failure, self.message = tuple(flights), np.asarray(failure, np.int8), list(message)
-        self.runs = runs  #: the model's result objects, in the process that computed them (else None)
+    def __init__(self, columns, failure, message, lazy=None, runs=None, cases=None, source=None):
+        self._columns, self._lazy = dict(columns), dict(lazy or {})
+        self.failure, self.message = np.asarray(failure, np.int8), list(message)
+        self.runs = runs  #: the model's result objects (an exception in place of a failed run), in this process
+        self.cases = cases  #: the cases of the rows, in this process
         self.source = source  #: what makes a row's result object when asked (:meth:`run`), else None
-        self._later = dict(later or {})  #: key → a function giving numbers (and the rows it fails) when first read
         self._lists = {}
 
     def __len__(self) -> int:
@@ -87,46 +89,49 @@ class RunColumns:
 
     def __getstate__(self):
         self.resolve()
-        state = dict(self.__dict__, runs=None, source=None, _lists={})
-        state["numbers"] = {key: column.tolist() for key, column in self.numbers.items()}
-        state["flags"] = {key: column.tolist() for key, column in self.flags.items()}
-        state["words"] = {key: column.tolist() for key, column in self.words.items()}
-        state["failure"] = self.failure.tolist()
-        return state
+        columns = {key: (column.dtype.str, column.tolist()) for key, column in self._columns.items()}
+        return {"columns": columns, "failure": self.failure.tolist(), "message": self.message}
 
     def __setstate__(self, state):
-        self.__dict__.update(state)
-        self.numbers = {key: np.array(column, dtype=float) for key, column in state["numbers"].items()}
-        self.flags = {key: np.array(column, dtype=bool) for key, column in state["flags"].items()}
-        self.words = {key: _words(column) for key, column in state["words"].items()}
-        self.failure = np.array(state["failure"], dtype=np.int8)
+        columns = {key: _array(values, dtype) for key, (dtype, values) in state["columns"].items()}
+        self.__init__(columns, state["failure"], state["message"])
 
-    def resolve(self, *keys: str) -> None:
-        """Compute the later numbers: those of ``keys``, or all."""
-        for name in keys or list(self._later):
-            later = self._later.get(name)
-            if later is None:
-                continue
-            numbers, failed = later()
-            for given in numbers:
-                self._later.pop(given, None)
+    @property
+    def flights(self) -> np.ndarray:
+        return self.column("flights")
+
+    def column(self, key: str) -> np.ndarray:
+        """The array of ``key`` (computed first if it is not yet)."""
+        if key not in self._columns:
+            self._compute(key)
+        return self._columns[key]
+
+    def _compute(self, key: str) -> None:
+        found = self._lazy[key](self)
+        if isinstance(found, tuple):  # some rows have no finite number for these keys: they fail
+            found, failed = found
             failed = failed & (self.failure == OK)
             self.failure[failed] = INTERNAL
             for row in np.flatnonzero(failed):
                 self.message[row] = NO_NUMBER
-            self.numbers.update(
-                {given: np.where(self.failure == OK, column, np.nan) for given, column in numbers.items()}
-            )
+            found = {name: np.where(self.failure == OK, column, np.nan) for name, column in found.items()}
+        for name, column in found.items():
+            self._columns[name] = column
+            self._lazy.pop(name, None)
+
+    def resolve(self, *keys: str) -> None:
+        """Compute the columns of ``keys`` (all if none) that are not yet."""
+        for key in keys or list(self._lazy):
+            if key not in self._columns and key in self._lazy:
+                self._compute(key)
 
     def take(self, rows) -> RunColumns:
-        """The columns of ``rows`` only (the later numbers computed first)."""
+        """The columns of ``rows`` only (every column computed first)."""
         self.resolve()
         rows = np.asarray(rows, dtype=int)
-        pick = lambda columns: {key: column[rows] for key, column in columns.items()}  # noqa: E731
         runs = None if self.runs is None else [self.runs[row] for row in rows]
-        taken = RunColumns(pick(self.numbers), pick(self.flags), pick(self.words), [self.flights[row] for row in rows],
-                           self.failure[rows], [self.message[row] for row in rows], runs=runs)  # fmt: skip
-        return taken
+        columns = {key: column[rows] for key, column in self._columns.items()}
+        return RunColumns(columns, self.failure[rows], [self.message[row] for row in rows], runs=runs)
 
     @classmethod
     def of_results(cls, results) -> RunColumns:
@@ -139,29 +144,14 @@ class RunColumns:
                 start = index
         if len(parts) == 1:
             return parts[0]
-        for part in parts:
-            part.resolve()
+        keys = set.intersection(*({*part._columns, *part._lazy} for part in parts))
+        lazy = {key: _joined(parts, key) for key in keys}  # each column joined when first read
         runs = None if any(part.runs is None for part in parts) else [run for part in parts for run in part.runs]
-        return cls(
-            *(_joined([getattr(part, name) for part in parts]) for name in ("numbers", "flags", "words")),
-            [flight for part in parts for flight in part.flights],
-            np.concatenate([part.failure for part in parts]),
-            [message for part in parts for message in part.message],
-            runs=runs,
-        )
-
-    def number(self, key: str) -> np.ndarray:
-        self.resolve(key)
-        return self.numbers[key]
-
-    def flag(self, key: str) -> np.ndarray:
-        return self.flags[key]
-
-    def word(self, key: str) -> np.ndarray:
-        return self.words[key]
+        failure = np.concatenate([part.failure for part in parts])
+        return cls({}, failure, [message for part in parts for message in part.message], lazy=lazy, runs=runs)
 
     def failed(self) -> np.ndarray:
-        """The rows that have no run (refused, failed or internal), as far as the numbers computed tell."""
+        """The rows that have no run (refused, failed or internal), as far as the columns computed tell."""
         return self.failure != OK
 
     def error(self, row: int) -> Exception:
@@ -180,11 +170,11 @@ class RunColumns:
     def value(self, key: str, row: int):
         """``key`` of ``row`` as a record has it: a float (None for NaN), a flag, a word."""
         if key not in self._lists:
-            if key in self.numbers or key in self._later:
-                column = self.number(key).tolist()
-                self._lists[key] = [None if math.isnan(value) else value for value in column]
-            else:
-                self._lists[key] = (self.flags[key] if key in self.flags else self.words[key]).tolist()
+            column = self.column(key)
+            values = column.tolist()
+            if column.dtype.kind == "f":
+                values = [None if math.isnan(value) else value for value in values]
+            self._lists[key] = values
         return self._lists[key][row]
 
     def point(self, name: str, row: int) -> tuple | None:
@@ -195,25 +185,14 @@ class RunColumns:
     @classmethod
     def of_runs(cls, cases, runs) -> RunColumns:
         """The columns of ``runs`` (a model's result objects, an exception in place of one that
-        failed) of ``cases``, row by row."""
+        failed) of ``cases``: each read off the runs when first asked for."""
         failure = [_failure(run) for run in runs]
-        blank = _blank()
-        rows = [_base(run) if code == OK else blank for run, code in zip(runs, failure)]
-        numbers = dict(
-            zip(RUN_NUMBERS, np.array([row[0] for row in rows], dtype=float).reshape(-1, len(RUN_NUMBERS)).T)
-        )
-        flags = dict(zip(RUN_FLAGS, np.array([row[1] for row in rows], dtype=bool).reshape(-1, len(RUN_FLAGS)).T))
-        words = {"method": _words([row[2] for row in rows]), "end": _words([row[3] for row in rows])}
-        flights = [row[4] for row in rows]
-        inputs = _inputs(cases)
-        numbers.update(inputs.pop("numbers"))
-        flags["curvature"] = inputs.pop("curvature")
-        words.update(inputs)
         messages = ["" if code == OK else _message(run) for run, code in zip(runs, failure)]
-        later = dict.fromkeys(LATER_POINTS, lambda: _later_points(runs))
-        columns = cls(numbers, flags, words, flights, failure, messages, runs=runs, later=later)
-        columns._derive()
-        return columns
+        lazy = dict.fromkeys(RUN_NUMBERS, _run_numbers) | dict.fromkeys(RUN_FLAGS, _run_flags)
+        for key, (_, columns) in POINT_COLUMNS.items():
+            lazy.update(dict.fromkeys(columns, _run_point(key)))
+        lazy.update(dict.fromkeys(("method", "end", "flights"), _run_words))
+        return cls({}, failure, messages, lazy=_with_inputs_and_derived(lazy), runs=list(runs), cases=list(cases))
 
     @classmethod
     def of_swept(cls, case, runs) -> RunColumns:
@@ -225,63 +204,35 @@ class RunColumns:
         stop_x = np.where(runs.reached_foot, float(foot[0]) + runs.s_flat, at_curve[0])
         stop_z = np.where(runs.reached_foot, float(foot[1]), at_curve[1])
         stop_x, stop_z = (np.where(runs.unbounded, np.nan, column) for column in (stop_x, stop_z))
-        numbers = {key: np.broadcast_to(getattr(runs, key), (count,)).astype(float) for key in _SWEPT_NUMBERS}
-        numbers.update(
+        columns = {key: np.broadcast_to(getattr(runs, key), (count,)).astype(float) for key in _SWEPT_NUMBERS}
+        columns.update(
             release_x=np.full(count, float(release[0])), release_z=np.full(count, float(release[1])),
             foot_x=np.full(count, float(foot[0])), foot_z=np.full(count, float(foot[1])), stop_x=stop_x, stop_z=stop_z,
             reach_x=stop_x, reach_z=stop_z, reach_t=np.where(np.isnan(stop_x), np.nan, runs.t_stop),
-            reversals=np.zeros(count),
+            reversals=np.zeros(count), released=runs.released, reached_foot=runs.reached_foot,
+            unbounded=runs.unbounded, ran_past_profile=np.zeros(count, dtype=bool),
+            method=_words(["exact"] * count), end=_words([""] * count), flights=_words([()] * count),
         )  # fmt: skip
-        flags = {"released": runs.released, "reached_foot": runs.reached_foot, "unbounded": runs.unbounded}
-        flags["ran_past_profile"] = np.zeros(count, dtype=bool)
-        inputs = _inputs([case])
-        numbers.update({key: np.repeat(column, count) for key, column in inputs.pop("numbers").items()})
-        numbers.update(
-            mu=runs.mu, phi_deg=np.degrees(np.arctan(runs.mu)), heim_angle_deg=np.degrees(np.arctan(runs.mu))
-        )
-        numbers["transition_slope_deg"] = np.degrees(sphere.transition_slope(runs.mu))
-        flags["curvature"] = np.repeat(inputs.pop("curvature"), count)
-        words = {key: np.repeat(column, count) for key, column in inputs.items()}
-        words.update(method=_words(["exact"] * count), end=_words([""] * count))
+        computed = ~runs.failed
+        for key, column in columns.items():  # a value the first integral gave no number for has none
+            columns[key] = (
+                np.where(computed, column, False if column.dtype == bool else np.nan)
+                if column.dtype != object
+                else column
+            )
+        for key, column in _inputs([case]).items():
+            columns[key] = np.repeat(column, count)
+        angle = np.degrees(np.arctan(runs.mu))
+        columns.update(mu=runs.mu, phi_deg=angle, heim_angle_deg=angle)
+        columns["transition_slope_deg"] = np.degrees(sphere.transition_slope(runs.mu))
         failure = np.where(runs.failed, INTERNAL, OK)  # a finite problem the integral gives no number for: a bug
-        messages = [
-            "the exact first integral gave no finite number for this case" if bad else "" for bad in runs.failed
-        ]
-        later = dict.fromkeys(PEAKS, lambda: (runs.peaks, runs.peak_failed))
-        later.update(dict.fromkeys(POINTS["transition"], lambda: _transitions(runs)))
+        messages = [""] * count
+        for row in np.flatnonzero(runs.failed):
+            messages[row] = NO_NUMBER
+        lazy = dict.fromkeys(PEAKS, lambda _: (runs.peaks, runs.peak_failed))
+        lazy.update(dict.fromkeys(POINTS["transition"], lambda _: _transitions(runs)))
         source = lambda row, row_case: runs.run(row, row_case.problem)  # noqa: E731
-        columns = cls(numbers, flags, words, [()] * count, failure, messages, later=later, source=source)
-        columns._derive()
-        return columns
-
-    def _derive(self) -> None:
-        """The numbers and words that follow from the run's and the case's (one place for each)."""
-        numbers, flags, words = self.numbers, self.flags, self.words
-        released, length, height = flags["released"], numbers["L"], numbers["H"]
-        moved = released & (length != 0.0) & ~np.isnan(length)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(moved, height / np.where(moved, np.abs(length), 1.0), np.nan)  # (2.9)
-        numbers["H_over_L"] = ratio
-        numbers["heim_excess"] = ratio - numbers["mu"]
-        numbers["travel_angle_deg"] = np.degrees(np.arctan(ratio))
-        numbers["past_foot"] = numbers["stop_x"] - numbers["foot_x"]
-        words["motion"] = _motion(flags, words["end"])
-        slope = numbers.pop("_release_slope")
-        rolling = np.tan(slope) <= 3.5 * numbers["mu"]  # (1.15)
-        words["regime"] = _words(np.where(rolling, sphere.ROLLING, sphere.ROLLING_AND_SLIDING).tolist())
-        radius, gravity = numbers.pop("_sphere_radius"), numbers.pop("_gravity")
-        angular = np.full(len(self), np.nan)
-        given = ~np.isnan(radius)
-        if given.any():
-            angular[given] = sphere.accelerations(slope[given], numbers["mu"][given], radius[given], gravity[given])[1]
-        numbers["angular_acceleration_release"] = angular
-        if not self.failure.any():
-            return
-        ok, known = self.failure == OK, self.failure != REFUSED  # a value the case refused has no inputs either
-        for key in numbers:
-            numbers[key] = np.where(known if key in INPUT_NUMBERS else ok, numbers[key], np.nan)
-        for key in FLAGS:
-            flags[key] = flags[key] & ok
+        return cls(columns, failure, messages, lazy=_with_inputs_and_derived(lazy, inputs=False), source=source)
 
     def record(self, row: int, map_path=None) -> dict:
         """The record of ``row``: every key of the contract in SI units, in its order (:data:`RECORD`);
@@ -307,17 +258,124 @@ class RunColumns:
         record = {key: self.value(key, row) for key in keys}
         return record | {"reversals": int(self.value("reversals", row)), "method": self.value("method", row)}
 
-    def column(self, key: str) -> np.ndarray:
-        """``key`` for every row: floats, NaN where the record has null (or the row failed; the
-        case's inputs are known for a row the engine failed); a flag as booleans, False where it failed."""
-        if key in FLAGS:
-            return self.flags[key].copy()
-        column = self.number(key)
-        return column.copy()
-
 
 #: The numbers of an exact µ sweep read off its runs as they are.
 _SWEPT_NUMBERS = ("v_foot", "t_foot", "t_stop", "s_curve", "s_flat", "H", "L")
+
+
+def _moved(columns: RunColumns) -> list:
+    """The runs of ``columns``, None in place of one that failed."""
+    return [None if isinstance(run, Exception) else run for run in columns.runs]
+
+
+def _run_numbers(columns: RunColumns) -> dict:
+    runs = _moved(columns)
+    table = np.array([[math.nan] * len(RUN_NUMBERS) if run is None else [_nan(getattr(run, key)) for key in RUN_NUMBERS]
+                      for run in runs], dtype=float).reshape(-1, len(RUN_NUMBERS))  # fmt: skip
+    return dict(zip(RUN_NUMBERS, table.T))
+
+
+def _run_flags(columns: RunColumns) -> dict:
+    runs = _moved(columns)
+    return {
+        key: np.array([run is not None and bool(getattr(run, key)) for run in runs], dtype=bool) for key in RUN_FLAGS
+    }
+
+
+def _run_point(name: str):
+    attribute, keys = POINT_COLUMNS[name]
+
+    def read(columns: RunColumns) -> dict:
+        blank = (math.nan,) * len(keys)
+        points = [blank if run is None else getattr(run, attribute) or blank for run in _moved(columns)]
+        return dict(zip(keys, np.array(points, dtype=float).reshape(-1, len(keys)).T))
+
+    return read
+
+
+def _run_words(columns: RunColumns) -> dict:
+    runs = _moved(columns)
+    return {
+        "method": _words(["" if run is None else run.method for run in runs]),
+        "end": _words(["" if run is None else run.end for run in runs]),
+        "flights": _words([() if run is None else run.flights for run in runs]),
+    }
+
+
+def _with_inputs_and_derived(lazy: dict, inputs: bool = True) -> dict:
+    """``lazy`` with the case's inputs (read from the rows' cases, if ``inputs``) and the derived keys."""
+    if inputs:
+        lazy.update(dict.fromkeys(INPUT_KEYS, lambda columns: _masked_inputs(columns)))
+    for keys, derive in DERIVED:
+        lazy.update(dict.fromkeys(keys, derive))
+    return lazy
+
+
+def _masked_inputs(columns: RunColumns) -> dict:
+    """The inputs of the rows' cases; none for a value the case refused (its row has the batch's template)."""
+    known = columns.failure != REFUSED
+    found = _inputs(columns.cases)
+    for key in INPUT_NUMBERS:
+        found[key] = np.where(known, found[key], np.nan)
+    return found
+
+
+def _ratio(columns: RunColumns) -> dict:
+    """Heim's ratio H/L (2.9) of the runs that moved; H/|L| on a profile that took the block uphill."""
+    released, length, height = columns.column("released"), columns.column("L"), columns.column("H")
+    moved = released & (length != 0.0) & ~np.isnan(length)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {"H_over_L": np.where(moved, height / np.where(moved, np.abs(length), 1.0), np.nan)}
+
+
+def _ratio_terms(columns: RunColumns) -> dict:
+    ratio = columns.column("H_over_L")
+    return {"heim_excess": ratio - columns.column("mu"), "travel_angle_deg": np.degrees(np.arctan(ratio))}
+
+
+def _past_foot(columns: RunColumns) -> dict:
+    return {"past_foot": columns.column("stop_x") - columns.column("foot_x")}
+
+
+def _motion(columns: RunColumns) -> dict:
+    """One word for what the block does."""
+    end = columns.column("end")
+    motion = np.where(columns.column("reached_foot"), "runs out", "stops on slope").astype(object)
+    motion[columns.column("unbounded")] = "unbounded"
+    endless = (end == "oscillating") | (end == "bouncing")
+    motion[endless] = end[endless]
+    motion[~columns.column("released")] = "no release"
+    return {"motion": motion}
+
+
+def _regime(columns: RunColumns) -> dict:
+    """A sphere's regime at the release (1.15)."""
+    rolling = np.tan(columns.column("_release_slope")) <= 3.5 * columns.column("mu")
+    return {"regime": _words(np.where(rolling, sphere.ROLLING, sphere.ROLLING_AND_SLIDING).tolist())}
+
+
+def _angular(columns: RunColumns) -> dict:
+    """A sphere's angular acceleration at the release, where the case gives its radius (1.11), (1.19)."""
+    radius, slope, mu = columns.column("_sphere_radius"), columns.column("_release_slope"), columns.column("mu")
+    angular = np.full(len(columns), np.nan)
+    given = ~np.isnan(radius) & (columns.failure == OK)
+    if given.any():
+        _, angular[given] = sphere.accelerations(
+            slope[given], mu[given], radius[given], columns.column("_gravity")[given]
+        )
+    return {"angular_acceleration_release": angular}
+
+
+#: The keys computed from the others, and how.
+DERIVED = (
+    (("H_over_L",), _ratio),
+    (("heim_excess", "travel_angle_deg"), _ratio_terms),
+    (("past_foot",), _past_foot),
+    (("motion",), _motion),
+    (("regime",), _regime),
+    (("angular_acceleration_release",), _angular),
+    (("curvature",), lambda columns: {"curvature": columns.column("_curvature") & (columns.failure == OK)}),
+)
 
 
 def _transitions(runs) -> tuple[dict, np.ndarray]:
@@ -335,18 +393,18 @@ def _transitions(runs) -> tuple[dict, np.ndarray]:
     return {"transition_x": points[:, 0], "transition_z": points[:, 1]}, np.zeros(len(runs), dtype=bool)
 
 
-def _joined(parts: list[dict]) -> dict:
-    return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
-
-
 def _words(values) -> np.ndarray:
     column = np.empty(len(values), dtype=object)
     column[:] = values
     return column
 
 
-def _blank():
-    return (math.nan,) * len(RUN_NUMBERS), (False,) * len(RUN_FLAGS), "", "", ()
+def _joined(parts: list, key: str):
+    return lambda _: {key: np.concatenate([part.column(key) for part in parts])}
+
+
+def _array(values: list, dtype: str) -> np.ndarray:
+    return _words(values) if dtype == "|O" else np.array(values, dtype=dtype)
 
 
 def _failure(run) -> int:
@@ -369,56 +427,29 @@ def _nan(value) -> float:
     return math.nan if value is None else value
 
 
-def _base(run) -> tuple:
-    """What the model's result object ``run`` says, in the order of :data:`RUN_NUMBERS` (but
-    :data:`LATER_POINTS`) and :data:`RUN_FLAGS`, its method, its end and its flights."""
-    foot, stop, reach = run.foot, run.stop or (math.nan,) * 2, run.reach or (math.nan,) * 3
-    numbers = (
-        _nan(run.v_foot), run.v_max, _nan(run.t_foot), run.t_stop, run.s_curve, _nan(run.s_flat), run.H, run.L,
-        _nan(run.peak_amplification), _nan(run.peak_N_over_W), foot[0], foot[1],
-        stop[0], stop[1], reach[0], reach[1], reach[2], run.reversals,
-    )  # fmt: skip
-    flags = (run.released, run.reached_foot, run.unbounded, run.ran_past_profile)
-    return numbers, flags, run.method, run.end, run.flights
-
-
-def _later_points(runs) -> tuple[dict, np.ndarray]:
-    """The points of :data:`LATER_POINTS` of ``runs`` (None for a run that failed)."""
-    points = np.full((len(runs), 4), np.nan)
-    for row, run in enumerate(runs):
-        if not isinstance(run, Exception):
-            points[row, :2] = run.release
-            points[row, 2:] = run.transition_point or (math.nan, math.nan)
-    return dict(zip(LATER_POINTS, points.T)), np.zeros(len(runs), dtype=bool)
-
-
-def _motion(flags: dict, end: np.ndarray) -> np.ndarray:
-    """One word for what the block does."""
-    motion = np.where(flags["reached_foot"], "runs out", "stops on slope").astype(object)
-    motion[flags["unbounded"]] = "unbounded"
-    endless = (end == "oscillating") | (end == "bouncing")
-    motion[endless] = end[endless]
-    motion[~flags["released"]] = "no release"
-    return motion
-
-
 def _inputs(cases) -> dict:
-    """The columns of the cases' inputs: µ and its angles, ξ, h, the release slope, the
-    smoothing, the words; gravity and a sphere's radius for its angular acceleration."""
+    """The columns of the cases' inputs (:data:`INPUT_KEYS`): µ and its angles, ξ, h, the release
+    slope, the smoothing, the words; gravity and a sphere's radius for its angular acceleration."""
     from .results import inputs
 
     given = [inputs(case) for case in cases]
-    numbers = {key: np.array([_nan(item[key]) for item in given], dtype=float) for key in INPUT_NUMBERS}
-    numbers["_sphere_radius"] = np.array([_nan(case.sphere_radius) for case in cases], dtype=float)
-    numbers["_gravity"] = np.array([case.problem.gravity for case in cases], dtype=float)
-    numbers["_release_slope"] = np.array([case.problem.release_slope for case in cases], dtype=float)
-    return {
-        "numbers": numbers,
-        "curvature": np.array([case.problem.curvature for case in cases], dtype=bool),
-        "name": _words([case.name for case in cases]),
-        "source": _words([case.source for case in cases]),
-        "document": _words([case.document for case in cases]),
-        "track": _words([case.track_kind for case in cases]),
-        "law": _words([case.problem.friction.law for case in cases]),
-        "reading": _words([getattr(case.problem.track, "reading", None) for case in cases]),
-    }
+    found = {key: np.array([_nan(item[key]) for item in given], dtype=float) for key in INPUT_NUMBERS}
+    problems = [case.problem for case in cases]
+    found["_sphere_radius"] = np.array([_nan(case.sphere_radius) for case in cases], dtype=float)
+    found["_gravity"] = np.array([problem.gravity for problem in problems], dtype=float)
+    found["_release_slope"] = np.array([problem.release_slope for problem in problems], dtype=float)
+    found["_curvature"] = np.array([problem.curvature for problem in problems], dtype=bool)
+    found.update(
+        name=_words([case.name for case in cases]),
+        source=_words([case.source for case in cases]),
+        document=_words([case.document for case in cases]),
+        track=_words([case.track_kind for case in cases]),
+        law=_words([problem.friction.law for problem in problems]),
+        reading=_words([getattr(problem.track, "reading", None) for problem in problems]),
+    )
+    return found
+
+
+#: The keys :func:`_inputs` gives.
+INPUT_KEYS = INPUT_NUMBERS + ("_sphere_radius", "_gravity", "_release_slope", "_curvature")
+INPUT_KEYS += ("name", "source", "document", "track", "law", "reading")

@@ -98,7 +98,7 @@ class Sweep(Sequence):
         False where the value failed."""
         if key not in NUMBERS and key not in FLAGS:
             raise KeyError(f"a sweep's column is one of {', '.join(NUMBERS + FLAGS)}; got {key!r}")
-        return self.columns.column(key)
+        return self.columns.column(key).copy()
 
 
 def _same(a, b) -> bool:
@@ -109,5 +109,5 @@ def _same(a, b) -> bool:
 
 def swept(case: Case, columns: RunColumns, tolerance: float) -> Sweep:
     """The µ sweep of ``case`` computed as ``columns`` (the exact first integral's, from the start)."""
-    mu = columns.number("mu")
+    mu = columns.column("mu")
     return Sweep(columns, lambda row: with_friction_coefficient(case, float(mu[row])), tolerance)

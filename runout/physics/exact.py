@@ -283,7 +283,7 @@ def exact_solver(problem: Problem, lockstep: bool = False):
     physics the first integral does not have), the normal force has its curvature term on a
     curved track, and the track's family has a solver.
     """
-    from .registry import FAMILIES, family_of, law_of  # the registry imports this module
+    from .registry import FAMILIES, LAWS, family_of, law_of  # the registry imports this module
 
     law, family = law_of(problem.friction), family_of(problem.track)
     closed_form = None if law is None else law.closed_forms.get(type(problem.track))
@@ -291,9 +291,14 @@ def exact_solver(problem: Problem, lockstep: bool = False):
         return closed_form[lockstep]
     if type(problem.friction) is not Coulomb:
         name = type(problem.friction).__name__
+        forms = [
+            f"{entry.name.capitalize()}'s on a {_family(track)}"
+            for entry in LAWS.values()
+            for track in entry.closed_forms
+        ]
         raise ValueError(
-            f"--method exact needs Coulomb friction, or Voellmy's on a plane; this case has {name} friction"
-            f" on a {_family(problem.track)} track: use the integrator"
+            f"--method exact needs Coulomb friction{''.join(', or ' + form for form in forms)}; this case has {name}"
+            f" friction on a {_family(problem.track)} track: use the integrator"
         )
     if not problem.curvature and not (family is not None and family.exact_without_curvature):
         raise ValueError(
@@ -310,8 +315,12 @@ def exact_solver(problem: Problem, lockstep: bool = False):
 
 
 def _family(track) -> str:
-    """A track's family as a case names it: ``spiral``, ``plane``, ``profile``."""
-    return type(track).__name__.removesuffix("Track").lower()
+    """A track's family (a track or its class) as its registry entry names it: ``spiral``, ``plane``,
+    ``profile``; else from its class's name."""
+    from .registry import FAMILIES
+
+    kind = track if isinstance(track, type) else type(track)
+    return FAMILIES[kind].name if kind in FAMILIES else kind.__name__.removesuffix("Track").lower()
 
 
 def simulate_exact(problem: Problem) -> Runout:
