@@ -374,7 +374,7 @@ def swept_columns(problem, mu):
     if family is None or family.swept is None or solver is not family.exact_lanes:  # a law's closed form
         return None
     lanes, columns = family.swept
-    return columns(lanes.swept(problem, mu))
+    return columns(lanes(problem, mu))
 
 
 def solve_exact(problems) -> list:

@@ -23,14 +23,24 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import reduce
+from importlib import import_module
 
-from . import exact, exact_lanes
 from .friction import Coulomb
-from .profile_exact import solve_profile_exact
-from .profile_motion import ProfileTrack, solve_profiles
-from .spiral_integrals import SpiralIntegrals
+from .profile_track import ProfileTrack
 from .tracks import PlaneTrack, SpiralTrack
 from .voellmy import Voellmy
+
+
+def imported(module: str, name: str) -> Callable:
+    """The function ``name`` (dotted: ``Class.method``) of this package's ``module``, imported when
+    first called: a run by the method of curvature and ``import runout`` import no exact solver."""
+
+    def call(*args, **kwargs):
+        return reduce(getattr, name.split("."), import_module(f"{__package__}.{module}"))(*args, **kwargs)
+
+    call.__name__ = call.__qualname__ = name
+    return call
 
 
 @dataclass(frozen=True)
@@ -48,7 +58,7 @@ class Family:
     exact: Callable | None = None
     #: ``exact_lanes(problems) -> list``: the exact method for many released problems, in lockstep
     exact_lanes: Callable | None = None
-    #: ``(lanes class, columns function)``: a µ sweep of one problem as columns
+    #: ``(lanes(problem, mu), columns(lanes))``: a µ sweep of one problem as columns (its lanes, what they give)
     #: (:func:`~.exact_lanes.swept_columns` says what they are); None if the family has no such form
     swept: tuple | None = None
     #: ``motion(problems, settings, record) -> list``: the family's own motion for the method of
@@ -78,24 +88,24 @@ FAMILIES: dict[type, Family] = {
         Family(
             SpiralTrack,
             "spiral",
-            exact=exact.solve_spiral,
-            exact_lanes=exact_lanes.solve_spirals,
-            swept=(SpiralIntegrals, exact_lanes.spiral_columns),
+            exact=imported("exact", "solve_spiral"),
+            exact_lanes=imported("exact_lanes", "solve_spirals"),
+            swept=(imported("spiral_integrals", "SpiralIntegrals.swept"), imported("exact_lanes", "spiral_columns")),
         ),
         Family(
             PlaneTrack,
             "plane",
-            exact=exact.solve_plane,
-            exact_lanes=exact_lanes.solve_planes,
-            swept=(exact_lanes.PlaneMotions, exact_lanes.plane_columns),
+            exact=imported("exact", "solve_plane"),
+            exact_lanes=imported("exact_lanes", "solve_planes"),
+            swept=(imported("exact_lanes", "PlaneMotions.swept"), imported("exact_lanes", "plane_columns")),
             exact_without_curvature=True,
         ),
         Family(
             ProfileTrack,
             "profile",
-            exact=solve_profile_exact,
-            exact_lanes=exact_lanes.solve_profiles,
-            motion=solve_profiles,
+            exact=imported("profile_exact", "solve_profile_exact"),
+            exact_lanes=imported("exact_lanes", "solve_profiles"),
+            motion=imported("profile_motion", "solve_profiles"),
             exact_without_curvature=True,
             inputs=("smoothing_rms",),
         ),
@@ -110,7 +120,9 @@ LAWS: dict[type, Law] = {
             Voellmy,
             "voellmy",
             inputs=("xi", "thickness"),
-            closed_forms={PlaneTrack: (exact.solve_plane_voellmy, exact_lanes.solve_planes_voellmy)},
+            closed_forms={
+                PlaneTrack: (imported("exact", "solve_plane_voellmy"), imported("exact_lanes", "solve_planes_voellmy"))
+            },
         ),
     )
 }
