@@ -13,6 +13,7 @@ are hops in both).
 import math
 
 import numpy as np
+import planes_oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -124,8 +125,6 @@ def test_without_the_curvature_term_a_one_way_run_obeys_heims_line(drops, widths
     z[-1] = z[-2]
     if math.atan(slopes[0]) <= math.atan(mu) + 1e-3:
         return
-    if mu in drops:  # a plane whose tan β is µ exactly: the known defect of the test below
-        return
     case = runout.case_from_dict({
         "track": {"profile": {"points": np.column_stack((x, z)).tolist()}},
         "friction": {"mu": mu}, "curvature": False,
@@ -135,12 +134,12 @@ def test_without_the_curvature_term_a_one_way_run_obeys_heims_line(drops, widths
     assert_allclose(result.H_over_L, mu, rtol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the block stops 6 cm short of the foot it reaches at 2 m/s")
-def test_a_plane_at_exactly_the_friction_angle_costs_nothing_before_the_foot():
-    """Found by the property above: with tan β = µ exactly on one plane (the block keeps its speed
-    there), the stop is located 6 cm before the foot, which the block reaches at 2.0 m/s (the
-    oracle's closed forms; µ·(1 ± 1e-9) gives the oracle's stop). A step straddling the foot
-    locates v = 0 at an acceleration that is neither plane's."""
+def test_an_event_is_not_located_on_an_extrapolation_across_a_corner():
+    """Found by the property above (a plane at exactly the friction angle, µ = tan β): a macro step
+    over the foot was accepted (its extrapolation agreed by chance, 7e-14) and the stop and the foot
+    were located on shorter extrapolations across the corner (errors 7e-4 to 5e-3): the block
+    stopped 6 cm before the foot it reaches at 2.0 m/s. A location whose own extrapolation is not
+    within the tolerance is stepped to again, shorter; the stop is then the oracle's."""
     slopes = [1.1657209418202243, 1.093802110793314, 0.3531673524751029, 0.3509721865774495, 1 / 3, 0.2, 0.2, 0.05]
     widths = [45.0, 20.0, 45.0, 76.0, 107.21875, 20.0, 71.8359375, 114.828125]
     x = np.concatenate(([0.0], np.cumsum(widths), [np.sum(widths) + 5000.0]))
@@ -152,6 +151,8 @@ def test_a_plane_at_exactly_the_friction_angle_costs_nothing_before_the_foot():
     })  # fmt: skip
     result = runout.simulate(case, tol=1e-13)
     assert_allclose(result.H_over_L, slopes[2], rtol=1e-9)
+    oracle = planes_oracle.run(np.column_stack((x, z)).tolist(), slopes[2], curvature=False)
+    assert abs(result.stop[0] - oracle["stop"]["x"]) < 1e-6 and oracle["v_foot"] > 2.0
 
 
 @pytest.mark.parametrize(

@@ -141,7 +141,9 @@ def _event_value(system, event, orientation, lanes, state):
 
 
 def locate(system, event, crossing: Segment):
-    """Step size in ``(0, span]`` at which ``event`` occurs, and the extrapolated ``(y, y', q)`` there.
+    """Step size in ``(0, span]`` at which ``event`` occurs, the extrapolated ``(y, y', q)`` there and
+    that extrapolation's error estimate (large where the step to it straddles a kink of the ground
+    that the whole step's estimate missed: the location is then not to be trusted).
 
     Safeguarded Newton on the step size, started from the root of the cubic Hermite
     through the step's ends; once Newton's correction is tiny, a first-order Taylor move
@@ -155,13 +157,13 @@ def locate(system, event, crossing: Segment):
     g_end, rate_end = _event_value(system, event, orientation, lanes, crossing.end)
     low, high = np.zeros_like(span), span.copy()
     trial = _hermite_root(g_start, g_end, rate_start, rate_end, span)
-    root, at_root = span.copy(), np.empty(crossing.end.shape)
+    root, at_root, error = span.copy(), np.empty(crossing.end.shape), np.zeros_like(span)
     todo = np.arange(span.size)
     for _ in range(30):
         rhs, _ = system.bind(lanes[todo])
-        best, _, _ = extrapolated_step(rhs, *(part[..., todo] for part in start.start), trial)
+        best, trial_error, _ = extrapolated_step(rhs, *(part[..., todo] for part in start.start), trial)
         value, rate = event.signed(_part(orientation, todo), lanes[todo], best[0], best[1], rhs(best[0], best[1])[0])
-        root[todo], at_root[..., todo] = trial, best
+        root[todo], at_root[..., todo], error[todo] = trial, best, trial_error
         same = np.sign(value) == np.sign(g_start[todo])
         low[todo] = np.where(same, trial, low[todo])
         high[todo] = np.where(same, high[todo], trial)
@@ -180,13 +182,15 @@ def locate(system, event, crossing: Segment):
         back = close & ~moving
         if back.any():
             rhs_back, _ = system.bind(lanes[todo[back]])
-            at, _, _ = extrapolated_step(rhs_back, *(part[..., todo[back]] for part in start.start), following[back])
-            root[todo[back]], at_root[..., todo[back]] = following[back], at
+            at, back_error, _ = extrapolated_step(
+                rhs_back, *(part[..., todo[back]] for part in start.start), following[back]
+            )
+            root[todo[back]], at_root[..., todo[back]], error[todo[back]] = following[back], at, back_error
         done = close | (value == 0.0) | (np.abs(following - trial) <= 1e-13 * span[todo])
         trial, todo = following[~done], todo[~done]
         if todo.size == 0:
             break
-    return root, at_root
+    return root, at_root, error
 
 
 def inside_peak(system, event, step: Segment, at_end, candidates):
@@ -231,14 +235,15 @@ def inside_peak(system, event, step: Segment, at_end, candidates):
 
 
 def earliest(system, events, crossings: Segment, crossed: np.ndarray):
-    """The earliest event inside each crossing step: its code, the step size to it and the state there.
+    """The earliest event inside each crossing step: its code, the step size to it, the state there
+    and the error estimate of the extrapolated step to it.
 
     An event can be crossed and crossed back within one step (a slow block passes the foot
     and stops beyond it, then slides back): where an event's function is ``>= 0`` at the
     earliest located event it was not flagged for, it happened before, and is located
     inside that shorter step.
     """
-    roots = np.full(crossed.shape, np.inf)
+    roots, errors = np.full(crossed.shape, np.inf), np.zeros(crossed.shape)
     states = np.full((len(events), *crossings.end.shape), np.nan)
     start, lanes, columns = crossings.start, crossings.start.lanes, np.arange(crossed.shape[1])
     span, end = crossings.span, crossings.end  # first the whole step, then up to the earliest event found
@@ -248,7 +253,7 @@ def earliest(system, events, crossings: Segment, crossed: np.ndarray):
         for code, which in todo.items():
             if which.size:
                 part = Segment(start.take(which), span[which], end[..., which])
-                roots[code, which], states[code][..., which] = locate(system, events[code], part)
+                roots[code, which], states[code][..., which], errors[code, which] = locate(system, events[code], part)
         first = np.argmin(roots, axis=0)
         earliest_state = np.moveaxis(states[first, ..., columns], 0, -1)  # (3, components, lanes)
         span, end = roots[first, columns], earliest_state
@@ -258,4 +263,4 @@ def earliest(system, events, crossings: Segment, crossed: np.ndarray):
             todo[code] = np.flatnonzero((value >= 0.0) & ~np.isfinite(roots[code]) & (first != code))
         if not any(which.size for which in todo.values()):
             break
-    return first, roots[first, columns], earliest_state
+    return first, roots[first, columns], earliest_state, errors[first, columns]

@@ -254,7 +254,14 @@ class CurvatureSolver:
         non-terminal one applies its change of state and they go on (returned, with the macro step
         ``step``), unless it ends them."""
         system, events, run = self.system, self.events, self._record
-        first, root, at_event = earliest(system, events, crossing, crossed)
+        first, root, at_event, error = earliest(system, events, crossing, crossed)
+        untrusted = error > self.settings.tolerance  # the step to the event straddles a kink: step again, shorter
+        if untrusted.any():
+            again = replace(crossing.start.take(untrusted), step=0.5 * root[untrusted])
+            if untrusted.all():
+                return again
+            trusted = self._apply_events(crossing.take(~untrusted), crossed[:, ~untrusted], step[~untrusted])
+            return LaneState.join([again] + ([] if trusted is None else [trusted]))
         start, lanes = crossing.start, crossing.start.lanes
         settle_all(events, first, lanes, at_event)
         going = np.zeros(lanes.size, dtype=bool)
@@ -313,7 +320,7 @@ class CurvatureSolver:
         system, events, run = self.system, self.events, self._record
         if run.crossings:
             crossings, crossed = Segment.join(run.crossings), np.concatenate(run.crossed, axis=1)
-            first, root, at_event = earliest(system, events, crossings, crossed)
+            first, root, at_event, _ = earliest(system, events, crossings, crossed)
             settle_all(events, first, crossings.start.lanes, at_event)
             self._conclude(crossings.start, first, root, at_event)
         if run.turns and system.monitors:
