@@ -255,7 +255,9 @@ class CurvatureSolver:
         ``step``), unless it ends them."""
         system, events, run = self.system, self.events, self._record
         first, root, at_event, error = earliest(system, events, crossing, crossed)
-        untrusted = error > self.settings.tolerance  # the step to the event straddles a kink: step again, shorter
+        # where two events are crossed in one step, the one located first may be located on an
+        # extrapolation across the other's kink (a corner): not trusted, the lane steps again, shorter
+        untrusted = (error > self.settings.tolerance) & (crossed.sum(axis=0) >= 2)
         if untrusted.any():
             again = replace(crossing.start.take(untrusted), step=0.5 * root[untrusted])
             if untrusted.all():
