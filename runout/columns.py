@@ -40,7 +40,7 @@ POINT_COLUMNS = {
     "reach": ("reach", ("reach_x", "reach_z", "reach_t")),
 }
 POINTS = {key: columns for key, (_, columns) in POINT_COLUMNS.items()}
-LATER_POINTS = tuple(column for columns in POINTS.values() for column in columns)
+POINT_NUMBERS = tuple(column for columns in POINTS.values() for column in columns)
 RUN_FLAGS = ("released", "reached_foot", "unbounded", "ran_past_profile")
 #: The numbers of the case, known for a value the engine failed too.
 INPUT_NUMBERS = (
@@ -48,7 +48,7 @@ INPUT_NUMBERS = (
 )  # fmt: skip
 #: Computed from the others.
 DERIVED_NUMBERS = ("H_over_L", "heim_excess", "travel_angle_deg", "past_foot", "angular_acceleration_release")
-NUMBERS = RUN_NUMBERS + LATER_POINTS + INPUT_NUMBERS + DERIVED_NUMBERS
+NUMBERS = RUN_NUMBERS + POINT_NUMBERS + INPUT_NUMBERS + DERIVED_NUMBERS
 FLAGS = RUN_FLAGS + ("curvature",)
 #: Words per run: ``end`` is a profile's (rest, flat, oscillating, bouncing, unbounded), "" elsewhere.
 WORDS = ("name", "source", "document", "track", "method", "law", "reading", "end", "motion", "regime")
