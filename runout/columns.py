@@ -16,11 +16,13 @@ reads H/L reads no peaks, and a batch nobody reads costs nothing.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from .physics import sphere
+from .physics.runout import heim_ratio
 
 #: How a run ended: computed, refused by the case (a value it cannot take), refused or not
 #: finished by the engine, or a bug met.
@@ -305,7 +307,7 @@ def _run_words(columns: RunColumns) -> dict:
 def _with_inputs_and_derived(lazy: dict, inputs: bool = True) -> dict:
     """``lazy`` with the case's inputs (read from the rows' cases, if ``inputs``) and the derived keys."""
     if inputs:
-        lazy.update(dict.fromkeys(INPUT_KEYS, lambda columns: _masked_inputs(columns)))
+        lazy.update(dict.fromkeys(INPUT_KEYS, _masked_inputs))
     for keys, derive in DERIVED:
         lazy.update(dict.fromkeys(keys, derive))
     return lazy
@@ -321,11 +323,8 @@ def _masked_inputs(columns: RunColumns) -> dict:
 
 
 def _ratio(columns: RunColumns) -> dict:
-    """Heim's ratio H/L (2.9) of the runs that moved; H/|L| on a profile that took the block uphill."""
-    released, length, height = columns.column("released"), columns.column("L"), columns.column("H")
-    moved = released & (length != 0.0) & ~np.isnan(length)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return {"H_over_L": np.where(moved, height / np.where(moved, np.abs(length), 1.0), np.nan)}
+    """Heim's ratio H/L (2.9) of the runs (:func:`~.physics.runout.heim_ratio`)."""
+    return {"H_over_L": heim_ratio(columns.column("released"), columns.column("H"), columns.column("L"))}
 
 
 def _ratio_terms(columns: RunColumns) -> dict:
@@ -350,8 +349,7 @@ def _motion(columns: RunColumns) -> dict:
 
 def _regime(columns: RunColumns) -> dict:
     """A sphere's regime at the release (1.15)."""
-    rolling = np.tan(columns.column("_release_slope")) <= 3.5 * columns.column("mu")
-    return {"regime": _words(np.where(rolling, sphere.ROLLING, sphere.ROLLING_AND_SLIDING).tolist())}
+    return {"regime": _words(sphere.regimes(columns.column("_release_slope"), columns.column("mu")).tolist())}
 
 
 def _angular(columns: RunColumns) -> dict:
@@ -379,16 +377,14 @@ DERIVED = (
 
 
 def _transitions(runs) -> tuple[dict, np.ndarray]:
-    """The transition points of an exact µ sweep (as :meth:`~.physics.runout.Runout.transition_point`)."""
+    """The transition points of an exact µ sweep (:meth:`~.physics.runout.Problem.transition` at each µ)."""
     problem, track = runs.problem, runs.problem.track
     points = np.full((len(runs), 2), np.nan)
     for row in np.flatnonzero(runs.released & ~runs.failed):
-        mu = float(runs.mu[row])
-        slope = float(sphere.transition_slope(mu))
-        if problem.release_slope <= slope or mu == 0.0:
-            continue
-        position = track.arc_length_at_slope(slope)
-        if position <= (track.length if runs.reached_foot[row] else runs.s_curve[row]):
+        friction = dataclasses.replace(problem.friction, mu=float(runs.mu[row]))
+        reach = track.length if runs.reached_foot[row] else runs.s_curve[row]
+        position = dataclasses.replace(problem, friction=friction).transition(reach)
+        if position is not None:
             points[row] = track.position(position)
     return {"transition_x": points[:, 0], "transition_z": points[:, 1]}, np.zeros(len(runs), dtype=bool)
 

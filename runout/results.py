@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .cases import Case
-from .columns import FLAGS, NUMBERS, WORDS, RunColumns
+from .columns import FLAGS, NUMBERS, POINT_COLUMNS, WORDS, RunColumns
 from .physics import sphere
 from .physics.curvature import Settings
 from .physics.runout import Runout
@@ -157,7 +157,7 @@ class Result:
 
 
 #: Result's attributes that are points, as the model's result object names them, and their columns.
-POINT_NAMES = {"stop": "stop", "reach": "reach", "release": "release", "foot": "foot", "transition_point": "transition"}
+POINT_NAMES = {attribute: key for key, (attribute, _) in POINT_COLUMNS.items()}
 
 
 def template() -> Result:

@@ -48,14 +48,24 @@ def test_failed_runs_pickle_and_come_back_equal():
     assert pickle.loads(pickle.dumps(failure)) == failure
 
 
-def test_the_columns_of_a_batch_are_its_records_key_by_key():
+def test_the_columns_of_a_batch_are_its_runs_numbers_key_by_key():
+    """Each column of a mixed batch against the model's own result objects, read one by one."""
     names = ["example2-frictional-spiral", "profile-counter-slope", "voellmy-rock-avalanche", "no-release", "dem-gully"]
     results = runout.simulate([read(name) for name in names])
     joined = columns.RunColumns.of_results(results)
-    for key in runout.sweeps.NUMBERS:
-        found = [result.values().get(key, result.sweep_values().get(key)) for result in results]
-        expected = [math.nan if value is None else float(value) for value in found]
+    runs = [result.run for result in results]
+    for key in columns.RUN_NUMBERS:
+        expected = [math.nan if getattr(run, key) is None else float(getattr(run, key)) for run in runs]
         np.testing.assert_array_equal(joined.column(key), expected, err_msg=key)
+    for key in columns.RUN_FLAGS:
+        assert joined.column(key).tolist() == [getattr(run, key) for run in runs], key
+    for attribute, keys in columns.POINT_COLUMNS.values():
+        for axis, key in enumerate(keys):
+            points = [getattr(run, attribute) for run in runs]
+            expected = [math.nan if point is None else point[axis] for point in points]
+            np.testing.assert_array_equal(joined.column(key), expected, err_msg=key)
+    ratio = [math.nan if run.H_over_L is None else run.H_over_L for run in runs]
+    np.testing.assert_array_equal(joined.column("H_over_L"), ratio)
 
 
 def test_the_records_follow_from_the_runs_own_numbers():

@@ -82,12 +82,6 @@ class ProfileRunout(Runout):
         return math.inf if self.stop is None else self.stop[0] - self.release[0]
 
     @property
-    def H_over_L(self) -> float | None:
-        if not self.released or self.L == 0.0 or math.isnan(self.L):
-            return None
-        return self.H / abs(self.L)
-
-    @property
     def transition_point(self):
         return None
 

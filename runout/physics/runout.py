@@ -180,9 +180,8 @@ class Runout:
     @property
     def H_over_L(self) -> float | None:
         """Heim's ratio H/L (2.9); 0 for an unbounded run-out, None without motion."""
-        if not self.released or self.L == 0.0:
-            return None
-        return self.H / self.L
+        ratio = float(heim_ratio(self.released, self.H, self.L))
+        return None if math.isnan(ratio) else ratio
 
     @property
     def travel_angle(self) -> float | None:
@@ -210,6 +209,15 @@ class Runout:
             return None
         x, z = self.problem.track.position(position)
         return float(x), float(z)
+
+
+def heim_ratio(released, height, length):
+    """Heim's ratio H/L (2.9) of runs (numbers or arrays): NaN where the block did not move or has
+    no rest point (L is 0 or NaN); H/|L| where a profile took it uphill of its release (L < 0)."""
+    released, height, length = (np.asarray(value) for value in (released, height, length))
+    moved = released & (length != 0.0) & ~np.isnan(length)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(moved, height / np.where(moved, np.abs(length), 1.0), np.nan)
 
 
 def at_rest(problem: Problem, method: str) -> Runout:

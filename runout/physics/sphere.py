@@ -7,8 +7,6 @@ References
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 ROLLING = "rolling"
@@ -22,7 +20,12 @@ def transition_slope(friction_coefficient):
 
 def regime(slope: float, friction_coefficient: float) -> str:
     """``rolling`` if ``tan β ≤ 3.5 µ`` (1.15), else ``rolling+sliding`` (1.16)."""
-    return ROLLING if math.tan(slope) <= 3.5 * friction_coefficient else ROLLING_AND_SLIDING
+    return str(regimes(slope, friction_coefficient))
+
+
+def regimes(slope, friction_coefficient) -> np.ndarray:
+    """:func:`regime` of arrays of slopes [rad] and friction coefficients."""
+    return np.where(np.tan(slope) <= 3.5 * np.asarray(friction_coefficient), ROLLING, ROLLING_AND_SLIDING)
 
 
 def accelerations(slope, friction_coefficient, sphere_radius, gravity=9.81):
