@@ -1,0 +1,352 @@
+"""The flow-slide of the lecture's §7 (SPEC §4.1): Lagrangian mass elements on one clock.
+
+Depth-averaged mass and momentum along the ground's arc length ``s`` (Savage & Hutter 1989):
+
+    ∂h/∂t + ∂(h u)/∂s = 0
+    ∂(h u)/∂t + ∂(h u²)/∂s = h g sin β − ∂(½ K n h²)/∂s − sign(u) h T/M,   n = g cos β + u² κ
+
+Numerics. The mass is ``N`` elements between ``N + 1`` nodes that move with the flow: element
+``j`` keeps its area ``A_j`` (volume per unit width: mass is conserved exactly) and has the
+thickness ``h_j = A_j / l_j``, ``l_j`` its length; the nodes carry the speed. A node's mass is half
+of each neighbour's area; the pressure force on it is ``P_{i−1} − P_i`` with ``P_j = ½ K_j n_j h_j²``
+per element (zero outside the mass), the momentum equation integrated over the node's share.
+Time: velocity Verlet (exact for a constant acceleration), the friction applied in each
+half-kick as a projection that cannot reverse a node (a node whose kick is below the friction
+comes to rest, ``|u| = 0`` is a state) and a drag such as Voellmy's implicitly. The step is
+``CFL · l / (c + |Δu|)`` with ``c = √(K n h)`` (and no element may close within a step), and at
+most ``GROUND_STEP · √(ℓ / g)`` for the ground's own length scale ``ℓ``. With ``K = 0`` there is
+no pressure: each node moves as the lecture's single block from where it started.
+
+References
+----------
+.. [1] S. B. Savage, K. Hutter, "The motion of a finite mass of granular material down a rough
+   incline", J. Fluid Mech. 199, 177–215, 1989.
+.. [2] A. Mangeney, P. Heinrich, R. Roche, "Analytical solution for testing debris avalanche
+   numerical models", Pure Appl. Geophys. 157, 1081–1096, 2000.
+.. [3] O. Hungr, "A model for the runout analysis of rapid flow slides, debris flows, and
+   avalanches", Can. Geotech. J. 32, 610–623, 1995 (DAN's Lagrangian elements).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .friction import FrictionLaw
+
+#: Courant number of the pressure waves against the element length.
+CFL = 0.5
+#: The step bound of the ground's own scale, in units of √(ℓ / g).
+GROUND_STEP = 0.01
+#: The most steps a run may take before it is refused as not coming to rest.
+MAX_STEPS = 200_000
+#: Active/passive switch: a strain rate beyond ± this fraction of √(g / mass length) [1/s] changes the state.
+SWITCH_RATE = 1e-3
+
+
+@dataclass(frozen=True)
+class EarthPressure:
+    """The earth-pressure coefficients where the mass extends (``active``) and where it is
+    compressed (``passive``); equal for an isotropic K (SPEC §4.1)."""
+
+    active: float
+    passive: float
+    internal_friction: float | None = None  #: φ [rad] where the values are Savage & Hutter's
+
+    @classmethod
+    def isotropic(cls, value: float) -> EarthPressure:
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"earth pressure must be a number >= 0, got {value!r}")
+        return cls(value, value)
+
+    @classmethod
+    def savage_hutter(cls, internal_friction: float, bed_friction: float) -> EarthPressure:
+        """``K = 2 sec²φ (1 ∓ √(1 − cos²φ sec²δ)) − 1`` (Savage & Hutter 1989), φ ≥ δ [rad]."""
+        if not internal_friction >= bed_friction:
+            raise ValueError("the internal friction angle must be at least the bed friction angle (φ ≥ δ)")
+        root = math.sqrt(max(0.0, 1.0 - math.cos(internal_friction) ** 2 / math.cos(bed_friction) ** 2))
+        secant = 2.0 / math.cos(internal_friction) ** 2
+        return cls(secant * (1.0 - root) - 1.0, secant * (1.0 + root) - 1.0, internal_friction)
+
+    @property
+    def isotropic_value(self) -> float | None:
+        return self.active if self.active == self.passive and self.internal_friction is None else None
+
+
+@dataclass(frozen=True)
+class FlowGround:
+    """A track as the mass sees it, ``s`` from the top of the released mass: beyond the foot of an
+    analytic track the horizontal flat; a surveyed ground as read (horizontal beyond its ends)."""
+
+    track: object
+    curvature: bool = True
+
+    @cached_property
+    def _end(self) -> float:
+        return math.inf if hasattr(self.track, "ground") else float(self.track.length)
+
+    @cached_property
+    def _foot(self) -> tuple[float, float]:
+        x, z = self.track.position(self._end) if math.isfinite(self._end) else (math.nan, math.nan)
+        return float(x), float(z)
+
+    def geometry(self, s: np.ndarray):
+        """Slope [rad] and curvature [1/m] (0 with the curvature term switched off) at ``s``."""
+        on = s <= self._end
+        inside = np.minimum(s, self._end) if math.isfinite(self._end) else s
+        slope = np.where(on, self.track.slope(inside), 0.0)
+        if not self.curvature:
+            return slope, np.zeros_like(slope)
+        return slope, np.where(on, self.track.curvature(inside), 0.0)
+
+    def position(self, s):
+        s = np.asarray(s, dtype=float)
+        inside = np.minimum(s, self._end) if math.isfinite(self._end) else s
+        x, z = self.track.position(inside)
+        beyond = s > self._end
+        return np.where(beyond, self._foot[0] + (s - self._end), x), np.where(beyond, self._foot[1], z)
+
+
+@dataclass(frozen=True)
+class FlowProblem:
+    """A flow-slide: the ground, the basal law, the earth pressure and the mass at its release.
+
+    ``nodes`` [m] are the elements' ends in arc length from the top of the mass, increasing;
+    ``areas`` [m²] the elements' volumes per unit width; ``masses`` [m²] the nodes' (per unit width
+    and density; their sum is the volume); ``release_speed`` [m/s] that of every node.
+    """
+
+    ground: FlowGround
+    friction: FrictionLaw
+    earth_pressure: EarthPressure
+    nodes: np.ndarray
+    areas: np.ndarray
+    masses: np.ndarray
+    gravity: float = 9.81
+    release_speed: float = 0.0
+    length_scale: float = 1.0  #: the ground's length scale ℓ [m] for the step bound
+    cfl: float = CFL
+    ground_step: float = GROUND_STEP
+
+    @property
+    def volume(self) -> float:
+        return float(np.sum(self.areas))
+
+
+@dataclass(frozen=True)
+class FlowRun:
+    """A flow-slide from its release to rest: the nodes' final positions and speeds, and the
+    series of the front, the tail and the centre of mass at every step."""
+
+    problem: FlowProblem
+    s: np.ndarray  #: the nodes at the end [m]
+    u: np.ndarray  #: their speeds [m/s]
+    t_stop: float  #: when the last node came to rest [s]
+    stopped: bool
+    released: bool
+    v_max: float
+    v_front_max: float
+    first_overtake: tuple[float, float] | None  #: (t [s], s [m]) where a node first reached the one below
+    series: dict = field(repr=False)  #: t, front_s, tail_s, com_s, v_front, v_com, h_max: arrays
+    steps: int = 0
+
+    @property
+    def thickness(self) -> np.ndarray:
+        """The elements' thickness at the end [m]."""
+        return self.problem.areas / np.abs(np.diff(self.s))
+
+    @property
+    def front_s(self) -> float:
+        return float(np.max(self.s))
+
+    @property
+    def tail_s(self) -> float:
+        return float(np.min(self.s))
+
+    @property
+    def com_s(self) -> float:
+        return centre_of_mass(self.s, self.problem.areas)
+
+    @property
+    def volume(self) -> float:
+        """The volume of the deposit [m²], ``Σ h_j l_j``."""
+        return float(np.sum(self.thickness * np.abs(np.diff(self.s))))
+
+
+def centre_of_mass(s: np.ndarray, areas: np.ndarray) -> float:
+    """Arc length of the mass's centre [m]: the elements' centres weighted by their areas."""
+    return float(np.dot(0.5 * (s[1:] + s[:-1]), areas) / np.sum(areas))
+
+
+class _Forces:
+    """The accelerations of the nodes of one problem: what drives them and what resists."""
+
+    def __init__(self, problem: FlowProblem):
+        self.problem, self.ground, self.g = problem, problem.ground, problem.gravity
+        areas = problem.areas
+        self.mass = problem.masses
+        self.share = 0.5 * (np.concatenate(([0.0], areas)) + np.concatenate((areas, [0.0])))
+        self.pressure = problem.earth_pressure.active > 0.0 or problem.earth_pressure.passive > 0.0
+        law = problem.friction
+        self.mu = law.mu
+        # the law's drag per unit u², beyond its Coulomb part (Voellmy's g / (ξ h)), at unit thickness
+        self.drag = float(law.shear(0.0, 1.0, 1.0, self.g))
+        self.count = areas.size
+
+    def __call__(self, s, u, k):
+        """Driving acceleration (gravity and pressure) and the friction's Coulomb part [m/s²], and the
+        drag coefficient [1/m] of each node; ``k`` the elements' earth-pressure coefficients."""
+        n_nodes = s.size
+        if self.pressure:
+            centres = 0.5 * (s[1:] + s[:-1])
+            slope, curvature = self.ground.geometry(np.concatenate((s, centres)))
+        else:
+            slope, curvature = self.ground.geometry(s)
+        g = self.g
+        node_slope, node_curvature = slope[:n_nodes], curvature[:n_nodes]
+        normal = np.maximum(g * np.cos(node_slope) + u * u * node_curvature, 0.0)  # SPEC §4.1; no lift-off
+        driving = g * np.sin(node_slope)
+        lengths = np.diff(s)
+        if self.pressure:
+            mean_u = 0.5 * (u[1:] + u[:-1])
+            element_normal = np.maximum(g * np.cos(slope[n_nodes:]) + mean_u**2 * curvature[n_nodes:], 0.0)
+            h = self.problem.areas / lengths
+            p = 0.5 * k * element_normal * h * h  # ½ K n h²
+            force = np.concatenate(([0.0], p)) - np.concatenate((p, [0.0]))
+            driving = driving + force / self.mass
+        resist = self.mu * normal
+        if self.drag:
+            spans = np.abs(np.concatenate(([0.0], lengths)) + np.concatenate((lengths, [0.0])))
+            h_node = 2.0 * self.share / spans  # the node's share of mass over its share of length
+            drag = self.drag / h_node
+        else:
+            drag = None
+        return driving, resist, drag, normal
+
+
+def _kick(u, driving, resist, drag, half):
+    """Half a step of the speeds: the driving force, then the friction, which brings a node to
+    rest rather than reverse it, then the drag implicitly (it cannot reverse a node either)."""
+    trial = u + half * driving
+    speed = np.abs(trial)
+    moving = speed > half * resist
+    kicked = np.where(moving, trial - np.sign(trial) * half * resist, 0.0)
+    if drag is not None:
+        kicked = kicked / (1.0 + half * drag * np.abs(kicked))
+    return kicked
+
+
+Sink = Callable[[float, np.ndarray, np.ndarray], None]
+
+
+def run_flow(
+    problem: FlowProblem, every: float | None = None, sink: Sink | None = None, until: float = math.inf
+) -> FlowRun:
+    """Integrate ``problem`` from its release until every node is at rest (or the time ``until`` [s]:
+    ``stopped`` is then False).
+
+    With ``every`` [s] and ``sink(t, s, u)``, the nodes are handed to ``sink`` at t = 0, every,
+    2·every, … (positions by cubic Hermite interpolation inside a step, speeds linearly: the steps
+    themselves are those of a run without a sink) and at rest.
+    """
+    forces = _Forces(problem)
+    ep = problem.earth_pressure
+    s = np.array(problem.nodes, dtype=float)
+    u = np.full(s.size, problem.release_speed, dtype=float)
+    areas = problem.areas
+    state = np.ones(areas.size)  # +1 active, −1 passive: a mass released extends first
+    mass_length = max(s[-1] - s[0], 1e-9)
+    switch = SWITCH_RATE * math.sqrt(problem.gravity / mass_length)
+    ground_dt = problem.ground_step * math.sqrt(problem.length_scale / problem.gravity)
+    overtaking = ep.active == 0.0 and ep.passive == 0.0
+    t, steps, moved = 0.0, 0, False
+    first_overtake = None
+    series = {key: [] for key in ("t", "front_s", "tail_s", "com_s", "v_front", "v_com", "h_max")}
+    total_mass = np.sum(forces.mass)
+
+    def record(t, s, u):
+        front = int(np.argmax(s))
+        series["t"].append(t)
+        series["front_s"].append(s[front])
+        series["tail_s"].append(float(np.min(s)))
+        series["com_s"].append(centre_of_mass(s, areas))
+        series["v_front"].append(u[front])
+        series["v_com"].append(float(np.dot(forces.mass, u) / total_mass))
+        series["h_max"].append(float(np.max(areas / np.abs(np.diff(s)))))
+
+    record(t, s, u)
+    next_sample = 0.0
+    if sink is not None:
+        sink(0.0, s.copy(), u.copy())
+        next_sample = every
+    k = np.where(state > 0, ep.active, ep.passive)
+    driving, resist, drag, _ = forces(s, u, k)
+    v_max = abs(problem.release_speed)
+    v_front_max = v_max
+    while True:
+        lengths = np.diff(s)
+        if ep.active != ep.passive:  # the active/passive state by the strain rate, with a dead band
+            rate = np.diff(u) / lengths
+            state = np.where(rate > switch, 1.0, np.where(rate < -switch, -1.0, state))
+            k = np.where(state > 0, ep.active, ep.passive)
+        dt = ground_dt
+        if forces.pressure:
+            normal_scale = problem.gravity  # n ≤ g (1 + u²κ/g): the wave speed at the elements
+            h = areas / lengths
+            closing = np.maximum(-(np.diff(u)), 0.0)
+            wave = np.sqrt(k * normal_scale * h * 2.0) + closing
+            dt = min(dt, problem.cfl * float(np.min(lengths / np.maximum(wave, 1e-300))))
+        if t + dt >= until:
+            dt = until - t
+            if dt <= 0.0:
+                break
+        half = 0.5 * dt
+        u_half = _kick(u, driving, resist, drag, half)
+        s_new = s + dt * u_half
+        driving, resist, drag, _ = forces(s_new, u_half, k)
+        u_new = _kick(u_half, driving, resist, drag, half)
+        if overtaking and first_overtake is None:
+            new_lengths = np.diff(s_new)
+            met = np.flatnonzero(new_lengths <= 0.0)
+            if met.size:
+                fraction = lengths[met] / (lengths[met] - new_lengths[met])
+                first = int(np.argmin(fraction))
+                j = met[first]
+                when = float(fraction[first])
+                first_overtake = (t + when * dt, float(s[j + 1] + when * (s_new[j + 1] - s[j + 1])))
+        elif not overtaking and np.any(np.diff(s_new) <= 0.0):
+            raise ValueError("an element of the flow closed up (its ends met): the step is too long for this ground")
+        if not np.any(u_new) and not np.any(u_half):  # nothing moved in this step, nor will in the next
+            break
+        if sink is not None:
+            while next_sample <= t + dt:
+                theta = (next_sample - t) / dt
+                sink(next_sample, _hermite(s, s_new, u, u_new, dt, theta), u + theta * (u_new - u))
+                next_sample += every
+        s, u = s_new, u_new
+        t += dt
+        steps += 1
+        moved = True
+        speed = np.abs(u)
+        v_max = max(v_max, float(np.max(speed)))
+        v_front_max = max(v_front_max, abs(float(u[int(np.argmax(s))])))
+        record(t, s, u)
+        if steps >= MAX_STEPS:
+            raise ValueError(f"the flow did not come to rest within {MAX_STEPS} steps ({t:.4g} s)")
+    if sink is not None and (every is None or t > next_sample - every):
+        sink(t, s.copy(), u.copy())
+    arrays = {key: np.asarray(values) for key, values in series.items()}
+    stopped = not (np.any(u) or t >= until)
+    return FlowRun(problem, s, u, t, stopped, moved, v_max, v_front_max, first_overtake, arrays, steps)
+
+
+def _hermite(s0, s1, u0, u1, dt, theta):
+    """Positions inside a step by the cubic Hermite interpolant of positions and speeds."""
+    t2, t3 = theta * theta, theta * theta * theta
+    return (
+        (2 * t3 - 3 * t2 + 1) * s0 + (t3 - 2 * t2 + theta) * dt * u0 + (-2 * t3 + 3 * t2) * s1 + (t3 - t2) * dt * u1
+    )
