@@ -80,14 +80,28 @@ def simulate_iter(
     settings = Settings(tolerance=tol)
     cases = iter(cases)
     while batch := list(islice(cases, BATCH)):
-        columns = BLOCK.solve(batch, method, settings)
-        for row, case in enumerate(batch):
+        rows = {}  # each model solves its own cases of the batch
+        for model in dict.fromkeys(case.model for case in batch):
+            mine = [index for index, case in enumerate(batch) if case.model == model]
+            columns = MODELS[model].solve([batch[index] for index in mine], method, settings)
+            rows.update({index: (columns, row) for row, index in enumerate(mine)})
+        for index, case in enumerate(batch):
+            columns, row = rows[index]
             if columns.failure[row] == OK:
-                yield Result(case, columns, row, tol)
+                yield result_of(case, columns, row, tol)
             elif errors == "raise":
                 raise SimulationError.of(case, columns.error(row))
             else:
                 yield SimulationError.of(case, columns.error(row))
+
+
+def result_of(case: Case, columns: RunColumns, row: int, tol: float) -> Result:
+    """The view of ``row`` of ``columns``: a :class:`Result`, or a flow's :class:`~.flow_results.FlowResult`."""
+    if case.model == "flow":
+        from .flow_results import FlowResult
+
+        return FlowResult(case, columns, row, tol)
+    return Result(case, columns, row, tol)
 
 
 def simulate(cases, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):

@@ -42,6 +42,8 @@ POINT_COLUMNS = {
     "reach": ("reach", ("reach_x", "reach_z", "reach_t")),
 }
 POINTS = {key: columns for key, (_, columns) in POINT_COLUMNS.items()}
+#: The block record's points: the columns and the letters of the record's mapping ({x, z} or {x, z, t}).
+BLOCK_POINTS = {key: (columns, "xzt") for key, columns in POINTS.items()}
 POINT_NUMBERS = tuple(column for columns in POINTS.values() for column in columns)
 RUN_FLAGS = ("released", "reached_foot", "unbounded", "ran_past_profile")
 #: The numbers of the case, known for a value the engine failed too.
@@ -76,9 +78,17 @@ class RunColumns:
     when one is first read, or ``(arrays, rows it gives no finite number for)`` (they fail then:
     the peaks of an exact µ sweep). The columns pickle as their arrays, every one computed
     first; the model's own objects (``runs``, ``cases``, ``source``) stay behind.
+
+    ``keys`` are the keys of a record in order and ``points`` its points (key: the columns and the
+    letters of the record's mapping): the sliding block's (:data:`RECORD`, :data:`POINTS`) unless a
+    model gives its own (the flow-slide's, SPEC §4.3).
     """
 
-    def __init__(self, columns, failure, message, lazy=None, runs=None, cases=None, source=None):
+    def __init__(
+        self, columns, failure, message, lazy=None, runs=None, cases=None, source=None, keys=None, points=None
+    ):
+        self.keys = RECORD if keys is None else tuple(keys)
+        self.points = BLOCK_POINTS if points is None else dict(points)
         self._columns, self._lazy = dict(columns), dict(lazy or {})
         self.failure, self.message = np.asarray(failure, np.int8), list(message)
         self.runs = runs  #: the model's result objects (an exception in place of a failed run), in this process
@@ -92,11 +102,16 @@ class RunColumns:
     def __getstate__(self):
         self.resolve()
         columns = {key: (column.dtype.str, column.tolist()) for key, column in self._columns.items()}
-        return {"columns": columns, "failure": self.failure.tolist(), "message": self.message}
+        state = {"columns": columns, "failure": self.failure.tolist(), "message": self.message}
+        return state | {"keys": self.keys, "points": self.points}
 
     def __setstate__(self, state):
         columns = {key: _array(values, dtype) for key, (dtype, values) in state["columns"].items()}
-        self.__init__(columns, state["failure"], state["message"])
+        self.__init__(columns, state["failure"], state["message"], keys=state["keys"], points=state["points"])
+
+    def has(self, key: str) -> bool:
+        """Whether the columns have ``key`` (computed or to be)."""
+        return key in self._columns or key in self._lazy
 
     @property
     def flights(self) -> np.ndarray:
@@ -133,7 +148,8 @@ class RunColumns:
         rows = np.asarray(rows, dtype=int)
         runs = None if self.runs is None else [self.runs[row] for row in rows]
         columns = {key: column[rows] for key, column in self._columns.items()}
-        return RunColumns(columns, self.failure[rows], [self.message[row] for row in rows], runs=runs)
+        failure, message = self.failure[rows], [self.message[row] for row in rows]
+        return RunColumns(columns, failure, message, runs=runs, keys=self.keys, points=self.points)
 
     @classmethod
     def of_results(cls, results) -> RunColumns:
@@ -150,7 +166,8 @@ class RunColumns:
         lazy = {key: _joined(parts, key) for key in keys}  # each column joined when first read
         runs = None if any(part.runs is None for part in parts) else [run for part in parts for run in part.runs]
         failure = np.concatenate([part.failure for part in parts])
-        return cls({}, failure, [message for part in parts for message in part.message], lazy=lazy, runs=runs)
+        messages = [message for part in parts for message in part.message]
+        return cls({}, failure, messages, lazy=lazy, runs=runs, keys=parts[0].keys, points=parts[0].points)
 
     def failed(self) -> np.ndarray:
         """The rows that have no run (refused, failed or internal), as far as the columns computed tell."""
@@ -180,8 +197,8 @@ class RunColumns:
         return self._lists[key][row]
 
     def point(self, name: str, row: int) -> tuple | None:
-        """The point ``name`` of :data:`POINTS` as a tuple; None where it does not exist."""
-        values = tuple(self.value(key, row) for key in POINTS[name])
+        """The point ``name`` of the record's points as a tuple; None where it does not exist."""
+        values = tuple(self.value(key, row) for key in self.points[name][0])
         return None if values[0] is None else values
 
     @classmethod
@@ -240,15 +257,15 @@ class RunColumns:
         """The record of ``row``: every key of the contract in SI units, in its order (:data:`RECORD`);
         a dem case's stop also on the map (``map_path``: easting and northing)."""
         record = {}
-        for key in RECORD:
-            if key in POINTS:
+        for key in self.keys:
+            if key in self.points:
                 point = self.point(key, row)
-                record[key] = None if point is None else dict(zip("xzt", point))
+                record[key] = None if point is None else dict(zip(self.points[key][1], point))
             elif key == "flights":
                 record[key] = list(self.flights[row])
             else:
                 record[key] = int(self.value(key, row)) if key == "reversals" else self.value(key, row)
-        if record["stop"] is not None and map_path is not None:
+        if record.get("stop") is not None and map_path is not None:
             easting, northing = map_path.position(record["stop"]["x"])
             record["stop"].update(easting=float(easting), northing=float(northing))
         return record

@@ -81,5 +81,11 @@ def _curvature_runs(problems, settings: Settings) -> list:
     return [_curvature_runs([problem], settings)[0] for problem in problems]
 
 
+def _models() -> dict:
+    from .flow_model import FlowSlide  # the flow-slide's own module (SPEC §4)
+
+    return {"block": SlidingBlock(), "flow": FlowSlide()}
+
+
 #: The models by the case's ``model`` key.
-MODELS = {"block": SlidingBlock()}
+MODELS = _models()

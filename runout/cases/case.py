@@ -7,11 +7,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..physics.runout import Problem
+from .flows import block_document, read_flow, read_model
 from .checks import POSITIVE, STANDARD_GRAVITY, Invalid, check_keys, flag, number, show
 from .loader import parse_documents, read_text
 from .schema import read_friction, read_track
 
-TOP_KEYS = ("name", "g", "track", "release", "friction", "curvature", "restitution", "sphere_radius", "uncertain")
+TOP_KEYS = (
+    "name", "model", "g", "track", "release", "friction", "curvature", "restitution", "sphere_radius", "uncertain",
+    "flow",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -30,6 +34,8 @@ class Case:
     uncertain: tuple = ()  #: ``(dotted key, distribution)`` pairs of the ``uncertain`` block; simulate ignores it
     map_path: object = None  #: a dem case's path on the map (:class:`runout.dem.MapPath`): x to easting, northing
     warnings: tuple = ()  #: what the reader noticed but did not refuse (a fitted line that overshoots), as text
+    model: str = "block"  #: the case's ``model`` key (SPEC §4.2)
+    flow: object = None  #: a flow's mass, earth pressure and elements (:class:`~..physics.flow_release.FlowSpec`)
 
 
 class CaseError(Exception):
@@ -74,6 +80,9 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         gravity = STANDARD_GRAVITY
         if "g" in document:
             gravity = number(document, "g", "", low=0.0, low_open=True, allowed="a positive acceleration in m/s²")
+        model = read_model(document)
+        given = document
+        document = block_document(document, model)
         kind, reading = read_track(document, source)
         friction = read_friction(document)
         curvature = flag(document, "curvature", True)
@@ -81,12 +90,13 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         if "sphere_radius" in document:
             sphere_radius = number(document, "sphere_radius", "", **POSITIVE)
         problem = Problem(reading.track, friction, gravity, reading.speed, curvature)
+        flow = read_flow(given, problem) if model == "flow" else None
         notes = reading.notes + (() if kind.check is None else kind.check(problem))
         uncertain = ()
         if "uncertain" in document:
             from .uncertain import read_uncertain  # only for cases with an uncertain block: startup counts
 
-            uncertain = read_uncertain(document, source, index, str(name))
+            uncertain = read_uncertain(given, source, index, str(name))
         return Case(
             str(name),
             source,
@@ -94,11 +104,13 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
             kind.name,
             problem,
             sphere_radius,
-            document,
+            given,
             reading.release_slope_deg,
             uncertain,
             reading.map_path,
             notes,
+            model,
+            flow,
         )
     except Invalid as error:
         raise CaseError(source, index, error.key, error.message) from None
