@@ -65,6 +65,12 @@ class SimulationError(Exception):
         return f"{where}: {reason}"
 
 
+def block_only(case: Case, what: str) -> None:
+    """Raises ``ValueError`` for a ``model: flow`` case given to ``what``, which runs only the block."""
+    if case.model != "block":
+        raise ValueError(f"{what} is not yet for model: flow ({case.name!r}); runout.simulate is")
+
+
 def _check(method: str, errors: str) -> None:
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
@@ -142,6 +148,7 @@ def sweep_mu(
     from .sweeps import swept  # not for `import runout`: startup counts
 
     _check(method, errors)
+    block_only(case, "sweep_mu")
     mus = np.array([float(mu) for mu in values], dtype=float) + 0.0  # + 0.0: µ = −0 is 0
     for mu in mus[~(np.isfinite(mus) & (mus >= 0.0))][:1]:  # raises as a case with this value would
         with_friction_coefficient(case, float(mu))
@@ -269,6 +276,7 @@ def sweep(
     if given, is called as values are computed.
     """
     _check(method, errors)
+    block_only(case, "sweep")
     from .parameters import cases_at  # not for `import runout`: startup counts
 
     values = [float(value) for value in values]

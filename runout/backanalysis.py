@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .api import _check, simulate
+from .api import _check, block_only, simulate
 from .cases import Case, CaseError
 from .parameters import cases_at
 from .physics.curvature import Settings
@@ -335,6 +335,7 @@ def back_analyse(
     compute raises :class:`~.api.SimulationError`.
     """
     _check(method, errors)
+    block_only(case, "back_analyse")
     search = Parameter.of(case, parameter)
     nodes = search.grid()
     runs = _runs(case, search, nodes, method, tol)

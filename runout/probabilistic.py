@@ -229,6 +229,8 @@ def monte_carlo(
     and :class:`~.api.SimulationError` for a sample the engine cannot compute.
     """
     _check(method, "raise")
+    if case.model != "block":
+        raise StudyError(f"monte_carlo is not yet for model: flow ({case.name!r})")
     if samples < 1:
         raise ValueError(f"samples must be at least 1, got {samples}")
     draws, cases, redrawn = sample_cases(case, samples, seed, lhs)

@@ -131,6 +131,14 @@ def draw_histories(results, plot_path: str, count: int, dt: float | None, errors
 
     def figures(advance):
         for number, result in results:
+            if result.case.model == "flow":
+                from ..plots_flow import flow_figure
+
+                figure = guarded(errors, result.case, lambda result=result: flow_figure(result))
+                if figure is not None:
+                    yield number, figure
+                advance()
+                continue
             history = guarded(errors, result.case, lambda result=result: result.time_history(dt, rows))
             if history is not None:
                 yield number, history_figure(result.case.name, *history)

@@ -35,15 +35,26 @@ def _read(paths, defaults=None):
 
 
 def valid_cases(paths, report, defaults=None):
-    """Valid cases of all files in order, as they are read; each invalid one goes to ``report(error)``."""
+    """Valid cases of all files in order, as they are read; each invalid one goes to ``report(error)``,
+    and so does a flow-slide, which the commands reading cases this way do not run yet."""
     for item in _read(paths, defaults):
         if isinstance(item, CaseError):
             report(item)
+        elif item.model != "block":
+            report(not_for_flows(item))
         else:
             yield item
 
 
-def numbered_cases(paths, report, defaults=None) -> tuple[list[tuple[int, Case]], int]:
+def not_for_flows(case: Case) -> CaseError:
+    """The error of a ``model: flow`` case given to a command that runs only the block."""
+    command = click.get_current_context(silent=True)
+    name = f"runout {command.info_name}" if command is not None else "this command"
+    message = f"{name} is not yet for model: flow (runout simulate and runout validate are)"
+    return CaseError(case.source, case.document, "model", message)
+
+
+def numbered_cases(paths, report, defaults=None, flows: bool = True) -> tuple[list[tuple[int, Case]], int]:
     """Every valid case of the files, with its number among all cases read (from 1; an invalid
     case keeps its number, so that FILE-3.png is the third case), and how many were read.
     Each invalid case goes to ``report(error)``; a file that cannot be read is no case."""
@@ -53,6 +64,8 @@ def numbered_cases(paths, report, defaults=None) -> tuple[list[tuple[int, Case]]
             count += 1
         if isinstance(item, CaseError):
             report(item)
+        elif not flows and item.model != "block":
+            report(not_for_flows(item))
         else:
             numbered.append((count, item))
     return numbered, count

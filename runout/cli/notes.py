@@ -28,6 +28,8 @@ def _length(metres: float) -> str:
 def notes(result) -> list[str]:
     """The lines to say beside ``result``'s record (``warning: …`` or ``note: …``, without where)."""
     lines = []
+    if result.case.model == "flow":
+        return [f"warning: {note}" for note in result.case.warnings]
     beyond = _beyond_survey(result)
     if beyond is not None:
         distance, end = beyond

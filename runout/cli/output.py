@@ -104,6 +104,10 @@ class Writer:
         else:
             self.records.append(record)
 
+    def takes(self, record: dict) -> bool:
+        """Whether a CSV output takes ``record``: the first, or one with the first one's columns."""
+        return self._csv is None or list(flatten(record)) == self._csv.fieldnames
+
     def _csv_header(self, fields) -> None:
         if self._csv is None:
             import csv  # only for --format csv

@@ -52,9 +52,35 @@ def table_columns(records) -> list:
     return shown[:after] + moved + shown[after:] + [Column("reading", "reading", optional=True)]
 
 
+#: A flow-slide's columns (SPEC §4.3): its front and centre of mass at rest beside the block's.
+FLOW_COLUMNS = [
+    Column("L_front\nm", "L_front", 4),
+    Column("H/L\nfront", "H_over_L_front", 4),
+    Column("L_com\nm", "L_com", 4),
+    Column("H/L\ncom", "H_over_L_com", 4),
+    Column("H/L block\nfrom com", "block_H_over_L", 4),
+    Column("h_max\nm", "h_max_deposit", 3, optional=True),
+    Column("t_stop\ns", "t_stop", 4, optional=True),
+]
+
+
 def print_results(records, wide: bool) -> None:
-    """The table of simulated cases."""
-    print_table("runout: sliding block (Vardoulakis 2008)", table_columns(records), records, wide=wide)
+    """The table of simulated cases: the block's columns, and a flow's beside them."""
+    flows = [record for record in records if record.get("model") == "flow"]
+    blocks = [record for record in records if record.get("model") != "flow"]
+    columns = table_columns(blocks) if blocks else COLUMNS[:2]
+    if flows:
+        columns = columns[:2] + FLOW_COLUMNS + columns[2:]
+        for record in flows:
+            record["block_H_over_L"] = None if record["block"] is None else record["block"]["H_over_L"]
+    rows = [{column.key: record.get(column.key) for column in columns} for record in records]
+    title = "runout: sliding block (Vardoulakis 2008)" + (" and flow-slide (§7)" if flows else "")
+    print_table(title, columns, rows, wide=wide)
+
+
+def csv_mixed(record: dict) -> str:
+    """Why a record is left out of a CSV output: its model's columns are not the first record's."""
+    return f"--format csv: one model per output (this is a {record.get('model', 'block')} among another's rows)"
 
 
 def method_options(command):
@@ -104,12 +130,19 @@ def regime_path(record: dict) -> str:
     " take-offs and landings; several cases: FILE-1.geojson, …). Other cases are skipped.",
 )
 @click.option(
+    "--snapshots",
+    "snapshots_path",
+    type=OutputFile(),
+    help="model: flow: write the whole mass every --dt seconds and at rest to FILE.csv (t, s, x, z, h, u;"
+    " several cases: FILE-1.csv, …).",
+)
+@click.option(
     "--dt",
     type=click.FloatRange(min=0.0, min_open=True),
     help="Series, plots and GeoJSON every DT seconds [default: every step]; at most 1,000,000 rows a case.",
 )
 @click.pass_obj
-def simulate(options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, dt):
+def simulate(options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, snapshots_path, dt):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
     Each file may hold several cases separated by '---'. Invalid cases are reported on
@@ -120,6 +153,8 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
     whatever --method says; the flat run-out is in closed form.
     """
     check_plot_path(plot_path)
+    if snapshots_path and dt is None:
+        raise click.UsageError("--snapshots needs --dt (the time between snapshots, s)")
     if dt is not None and not (plot_path or series_path or geojson_path):
         click.echo("warning: --dt does nothing without --series, --plot or --geojson", err=True)
     output_format = resolve_format(output_format)
@@ -138,17 +173,24 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
                 continue
             say_notes(item)
             record = item.values()
-            if output_format == "table":
+            if output_format == "csv" and not writer.takes(record):
+                errors.report(SimulationError(item.case, csv_mixed(record), internal=False))
+                continue
+            if output_format == "table" and record.get("model") != "flow":
                 record["regime_path"] = regime_path(record)
                 record["reach_x"] = None if record["reach"] is None else record["reach"]["x"]
             writer.write(record)
-            if plot_path or series_path or geojson_path:
+            if plot_path or series_path or geojson_path or snapshots_path:
                 drawn.append((number, item))
     writer.close()
     if series_path:
         write_series_files(drawn, series_path, count, dt, errors)
     if plot_path and drawn:
         draw_histories(drawn, plot_path, count, dt, errors)
+    if snapshots_path:
+        from .flow_files import write_snapshot_files
+
+        write_snapshot_files(drawn, snapshots_path, count, dt, errors)
     if geojson_path:
         from .geojson import write_geojson_files
 

@@ -230,13 +230,14 @@ class _Forces:
 
 def _kick(u, driving, resist, drag, half):
     """Half a step of the speeds: the driving force, then the friction, which brings a node to
-    rest rather than reverse it, then the drag implicitly (it cannot reverse a node either)."""
+    rest rather than reverse it, then the drag linearly implicit, ``u_new (1 + half D |u|)``: it cannot
+    reverse a node either, and its steady state is the law's exactly (``g sin β − µ n = D u²``)."""
     trial = u + half * driving
     speed = np.abs(trial)
     moving = speed > half * resist
     kicked = np.where(moving, trial - np.sign(trial) * half * resist, 0.0)
     if drag is not None:
-        kicked = kicked / (1.0 + half * drag * np.abs(kicked))
+        kicked = kicked / (1.0 + half * drag * np.abs(u))
     return kicked
 
 
