@@ -453,6 +453,27 @@ def batch_benchmark(count=10_000):
     print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
     ratio = one / baseline
     print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {ratio:.2f} (target: at most 1.5)")
+    flow_benchmark()
+
+
+def flow_benchmark(repeats=5):
+    """The flow-slide to rest (SPEC §4): the 400-element dam break and the 200-element Example 2
+    slab, against the single block of the same case by the method of curvature."""
+    import runout
+    from runout.physics.flow import run_flow
+    from runout.physics.runout import solve_curvature
+
+    print(f"\nFlow-slide to rest (median of {repeats} runs), beside the single block released at its top")
+    print(f"{'case':34s} {'elements':>8s} {'steps':>6s} {'flow s':>8s} {'block ms':>9s} {'flow/block':>10s}  target")
+    for name, target in (("flow-dam-break.yaml", 5.0), ("flow-slide-example2.yaml", 1.0)):
+        case = runout.read_cases(str(CASES / name))[0]
+        problem = case.flow.problem(case.problem)
+        flow = median_seconds(lambda problem=problem: run_flow(problem), repeats)
+        block = median_seconds(lambda case=case: solve_curvature([case.problem]), repeats)
+        steps = run_flow(problem).steps
+        verdict = "ok" if flow < target else "MISSED"
+        print(f"{name:34s} {case.flow.elements:8d} {steps:6d} {flow:8.3f} {block * 1e3:9.2f} {flow / block:10.0f}"
+              f"  < {target:g} s {verdict}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -81,7 +81,9 @@ def flow_columns(cases: Sequence[Case], runs: list) -> RunColumns:
     columns["motion"] = _words([row.get("motion", "") for row in rows])
     columns["elements"] = _words([case.flow.elements for case in cases])
     columns["earth_pressure"] = _words([_earth_pressure(case) for case in cases])
-    return RunColumns(columns, failure, messages, runs=list(runs), cases=list(cases), keys=FLOW_RECORD, points=FLOW_POINTS)
+    return RunColumns(
+        columns, failure, messages, runs=list(runs), cases=list(cases), keys=FLOW_RECORD, points=FLOW_POINTS
+    )
 
 
 def _earth_pressure(case: Case) -> dict:
@@ -119,9 +121,7 @@ def _numbers(case: Case, run: FlowRun) -> dict:
         numbers.update(overtake_t=when, overtake_x=float(ground.position(where)[0]))
     numbers.update(_block_from(case, com0))
     foot = getattr(case.problem.track, "length", math.inf)
-    numbers["motion"] = (
-        "no release" if not run.released else "runs out" if run.front_s > foot else "stops on slope"
-    )
+    numbers["motion"] = "no release" if not run.released else "runs out" if run.front_s > foot else "stops on slope"
     return numbers
 
 

@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..physics.runout import Problem
-from .flows import block_document, read_flow, read_model
 from .checks import POSITIVE, STANDARD_GRAVITY, Invalid, check_keys, flag, number, show
+from .flows import block_document, flow_friction, read_flow, read_model
 from .loader import parse_documents, read_text
 from .schema import read_friction, read_track
 
@@ -84,7 +84,7 @@ def build_case(document, source: str, index: int | None, default_name: str) -> C
         given = document
         document = block_document(document, model)
         kind, reading = read_track(document, source)
-        friction = read_friction(document)
+        friction = flow_friction(read_friction(document), model)
         curvature = flag(document, "curvature", True)
         sphere_radius = None
         if "sphere_radius" in document:

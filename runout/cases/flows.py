@@ -61,9 +61,19 @@ def block_document(document: dict, model: str) -> dict:
                 "friction.thickness",
                 "applies to a single block; a flow's Voellmy drag uses its own local thickness: give xi alone",
             )
-        if "xi" in friction:  # no thickness of its own: the law's is never read for a flow
-            stripped["friction"] = {**friction, "thickness": math.inf}
+        if "xi" in friction:  # a placeholder for the law's reader: see flow_friction
+            stripped["friction"] = {**friction, "thickness": 1.0}
     return stripped
+
+
+def flow_friction(friction, model: str):
+    """A flow's basal law: a drag with a thickness of its own (Voellmy's) has none (inf, never read:
+    the flow uses its local thickness)."""
+    if model == "flow" and hasattr(friction, "thickness"):
+        import dataclasses
+
+        return dataclasses.replace(friction, thickness=math.inf)
+    return friction
 
 
 def read_flow(document: dict, problem) -> FlowSpec:

@@ -22,7 +22,9 @@ def write_snapshot_files(results, path: str, count: int, dt: float, errors) -> N
         say("--snapshots: only flow cases (model: flow) have snapshots; the others are skipped")
     with progress("writing snapshots", total=len(flows)) as advance:
         for number, result in flows:
-            write_numbered(path, number, count, lambda target, result=result: _write(target, result, dt, errors), errors)
+            write_numbered(
+                path, number, count, lambda target, result=result: _write(target, result, dt, errors), errors
+            )
             advance()
 
 

@@ -142,7 +142,9 @@ def regime_path(record: dict) -> str:
     help="Series, plots and GeoJSON every DT seconds [default: every step]; at most 1,000,000 rows a case.",
 )
 @click.pass_obj
-def simulate(options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, snapshots_path, dt):
+def simulate(
+    options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, snapshots_path, dt
+):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
     Each file may hold several cases separated by '---'. Invalid cases are reported on

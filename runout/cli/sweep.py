@@ -130,7 +130,9 @@ def sweep_mu(options, case, output_format, wide, method, tol, plot_path, **frict
     table = functools.partial(print_table, "runout sweep-mu: H/L against µ", COLUMNS, wide=wide)
     writer = Writer(output_format, table, lambda: template().sweep_values())
     errors = Errors(options["debug"])
-    numbered, count = numbered_cases([case], errors.report, defaults={"friction": {"mu": float(values[0])}}, flows=False)
+    numbered, count = numbered_cases(
+        [case], errors.report, defaults={"friction": {"mu": float(values[0])}}, flows=False
+    )
     failures = "raise" if options["debug"] else "return"
     figures = []
     for number, item in numbered:

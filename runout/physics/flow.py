@@ -348,6 +348,4 @@ def run_flow(
 def _hermite(s0, s1, u0, u1, dt, theta):
     """Positions inside a step by the cubic Hermite interpolant of positions and speeds."""
     t2, t3 = theta * theta, theta * theta * theta
-    return (
-        (2 * t3 - 3 * t2 + 1) * s0 + (t3 - 2 * t2 + theta) * dt * u0 + (-2 * t3 + 3 * t2) * s1 + (t3 - t2) * dt * u1
-    )
+    return (2 * t3 - 3 * t2 + 1) * s0 + (t3 - 2 * t2 + theta) * dt * u0 + (-2 * t3 + 3 * t2) * s1 + (t3 - t2) * dt * u1

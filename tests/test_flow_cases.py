@@ -1,0 +1,109 @@
+"""The flow-slide's case keys and the command line on flows (SPEC §4.2, §4.3): bad input exits 1, named."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+import runout
+from runout.cli import main
+
+BASE = {
+    "model": "flow", "track": {"spiral": {"a": 200.0, "k": 0.3}}, "friction": {"mu": 0.3},
+    "release": {"slope_deg": 45.0, "length": 200.0, "thickness": 10.0},
+}  # fmt: skip
+
+
+def refusal(document) -> runout.CaseError:
+    with pytest.raises(runout.CaseError) as caught:
+        runout.case_from_dict(document)
+    return caught.value
+
+
+def changed(**parts) -> dict:
+    document = json.loads(json.dumps(BASE))
+    for key, value in parts.items():
+        section, _, leaf = key.partition("__")
+        if leaf:
+            document.setdefault(section, {})[leaf] = value
+        else:
+            document[section] = value
+    return document
+
+
+@pytest.mark.parametrize(
+    ("document", "key", "words"),
+    [
+        (changed(model="flwo"), "model", "did you mean 'flow'"),
+        (changed(release__length=-5.0), "release.length", "out of range"),
+        (changed(release__thickness=0.0), "release.thickness", "out of range"),
+        (changed(release__shape="dome"), "release.shape", "slab, cap"),
+        (changed(release__length=1e5), "release.length", "does not fit on the track"),
+        (changed(flow={"elements": 1}), "flow.elements", "from 2 to 20000"),
+        (changed(flow={"elements": 10**6}), "flow.elements", "from 2 to 20000"),
+        (changed(flow={"earth_pressure": -1.0}), "flow.earth_pressure", "K >= 0"),
+        (changed(flow={"earth_pressure": {"internal_friction_deg": 10.0}}), "flow.earth_pressure.internal_friction_deg",
+         "below the bed friction angle"),
+        (changed(flow={"elemnts": 10}), "flow.elemnts", "did you mean 'elements'"),
+        (changed(friction={"mu": 0.1, "xi": 500.0, "thickness": 5.0}), "friction.thickness", "own local thickness"),
+        ({**{k: v for k, v in BASE.items() if k != "model"}}, "release.length", "applies to model: flow"),
+        ({**{k: v for k, v in BASE.items() if k not in ("model", "release")}, "release": {"slope_deg": 45.0},
+          "flow": {"elements": 10}}, "flow", "applies to model: flow"),
+    ],
+)  # fmt: skip
+def test_bad_flow_keys_are_named(document, key, words):
+    error = refusal(document)
+    assert error.key == key
+    assert words in error.message
+
+
+def test_missing_length_is_named():
+    document = changed()
+    del document["release"]["length"]
+    assert refusal(document).key == "release.length"
+
+
+def test_voellmy_on_a_flow_takes_xi_alone():
+    case = runout.case_from_dict(changed(friction={"mu": 0.1, "xi": 500.0}))
+    result = runout.simulate(case)
+    assert result.law == "voellmy"
+    assert result.xi == 500.0
+
+
+def test_simulate_json_and_exit_status(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "model: flow\ntrack: {plane: {slope_deg: 35, height: 100}}\nfriction: {mu: 0.4}\nrelease: {length: 50}\n"
+    )
+    result = CliRunner().invoke(main, ["simulate", "cases/flow-slide-example2.yaml", str(bad), "--format", "json"])
+    assert result.exit_code == 1
+    assert "release.thickness: is required" in result.stderr
+    assert "Traceback" not in result.output
+    (record,) = json.loads(result.stdout)
+    assert record["model"] == "flow"
+    for key in ("front", "tail", "centre_of_mass", "L_front", "H_over_L_front", "L_com", "H_over_L_com",
+                "deposit_length", "h_max_deposit", "v_max", "v_front_max", "t_stop", "volume", "volume_error",
+                "earth_pressure", "elements", "first_overtake", "law", "curvature", "mu", "xi"):  # fmt: skip
+        assert key in record
+    assert record["volume_error"] < 1e-9
+
+
+def test_series_and_snapshots_files(tmp_path):
+    series, snapshots = tmp_path / "series.csv", tmp_path / "snap.csv"
+    arguments = ["simulate", "cases/flow-slide-example2.yaml", "--format", "json", "--series", str(series)]
+    result = CliRunner().invoke(main, [*arguments, "--snapshots", str(snapshots), "--dt", "10"])
+    assert result.exit_code == 0, result.output
+    assert series.read_text().splitlines()[0] == "t,front_x,front_z,front_s,tail_x,com_x,com_z,v_front,v_com,h_max"
+    lines = snapshots.read_text().splitlines()
+    assert lines[0] == "t,s,x,z,h,u"
+    assert len(lines) == 1 + 200 * 5  # t = 0, 10, 20, 30 and at rest, 200 elements each
+
+
+@pytest.mark.parametrize("command", [["sweep-mu", "--mu", "0.2,0.3"], ["back-analyse", "--stop-x", "100"]])
+def test_commands_not_yet_for_flows(command):
+    name, *options = command
+    result = CliRunner().invoke(main, [name, "cases/flow-slide-example2.yaml", *options])
+    assert result.exit_code == 1
+    assert "is not yet for model: flow" in result.stderr
