@@ -16,6 +16,7 @@ from .cases import Case, CaseError, with_values
 from .columns import OK, RunColumns
 from .models import MODELS
 from .physics.curvature import Settings
+from .physics.history import MAX_ROWS as MAX_ROWS  # the most rows of a time history: for the commands
 from .physics.history import TooManyRows as TooManyRows  # a dt too fine for a time history: for the commands
 from .physics.runout import IntegrationFailure
 from .results import Result

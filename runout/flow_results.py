@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .physics.flow import FlowRun, run_flow
+from .physics.history import TooManyRows
 from .results import Result
 
 #: The columns of a flow's ``--series`` (SPEC §4.3).
@@ -66,17 +67,27 @@ class FlowResult(Result):
         """For a flow, :meth:`series`."""
         return self.series(dt)
 
-    def snapshots(self, dt: float, sink=None) -> list[dict] | None:
+    def snapshots(self, dt: float, sink=None, max_rows: int | None = None) -> list[dict] | None:
         """The whole mass at t = 0, dt, 2 dt, … and at rest: a dict of arrays per time
         (:data:`SNAPSHOT_COLUMNS`, one value per element centre, in s order), the run integrated
         again with the same steps. With ``sink``, each is handed to ``sink(snapshot)`` as it is
-        computed and none is kept (memory stays bounded whatever ``dt``); else a list of them."""
+        computed and none is kept (memory stays bounded whatever ``dt``); else a list of them.
+        ``max_rows``: raises :class:`~.physics.history.TooManyRows` before more rows than that."""
         if not dt > 0.0:
             raise ValueError(f"dt must be a positive time, got {dt!r}")
         problem = self.case.flow.problem(self.case.problem)
-        taken = []
+        taken, rows = [], [0]
         hand = taken.append if sink is None else sink
-        run_flow(problem, dt, lambda t, s, u: hand(_snapshot(problem, t, s, u)))
+
+        def handed(t, s, u):
+            rows[0] += problem.areas.size
+            if max_rows is not None and rows[0] > max_rows:
+                raise TooManyRows(
+                    f"{dt:g} s gives more than {max_rows:,} rows ({problem.areas.size} a snapshot); give a longer dt"
+                )
+            hand(_snapshot(problem, t, s, u))
+
+        run_flow(problem, dt, handed)
         return taken if sink is None else None
 
 

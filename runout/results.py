@@ -70,7 +70,7 @@ class Result:
         return cls(case, RunColumns.of_runs([case], [run]), 0, tolerance)
 
     def __reduce__(self):
-        return Result, (self.case, self.columns.take([self.row]), 0, self.tolerance)
+        return type(self), (self.case, self.columns.take([self.row]), 0, self.tolerance)
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, Result):

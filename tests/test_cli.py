@@ -22,6 +22,12 @@ CONTRACT_KEYS = {
     "H", "L", "H_over_L", "travel_angle_deg", "peak_amplification", "peak_N_over_W", "transition_slope_deg",
     "stop", "method",
 }  # fmt: skip
+#: A flow's record (SPEC §4.3).
+FLOW_KEYS = {
+    "name", "model", "front", "tail", "centre_of_mass", "L_front", "H_front", "H_over_L_front", "L_com", "H_com",
+    "H_over_L_com", "deposit_length", "h_max_deposit", "v_max", "v_front_max", "t_stop", "volume", "volume_error",
+    "earth_pressure", "elements", "first_overtake", "law", "curvature", "mu", "xi",
+}  # fmt: skip
 
 
 def run(*args, input=None):
@@ -48,7 +54,7 @@ def test_json_carries_every_contract_key():
     records = json.loads(result.stdout)
     assert len(records) == len(list(CASES.glob("*.yaml")))
     for record in records:
-        assert CONTRACT_KEYS <= set(record)
+        assert (FLOW_KEYS if record.get("model") == "flow" else CONTRACT_KEYS) <= set(record)
 
 
 def test_example1_numbers():

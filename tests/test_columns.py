@@ -23,7 +23,10 @@ def test_a_result_pickles_and_comes_back_equal(name):
     data = pickle.dumps(result)
     again = pickle.loads(data)
     assert again == result and again.to_dict() == result.to_dict()
-    assert again.stop == result.stop and again.flights == result.flights and again.reach == result.reach
+    if result.case.model == "flow":
+        assert type(again) is type(result) and again.front == result.front
+    else:
+        assert again.stop == result.stop and again.flights == result.flights and again.reach == result.reach
     if result.case.track_kind not in ("profile", "dem"):  # a survey's result carries its points
         assert len(data) < 4000
 

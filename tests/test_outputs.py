@@ -121,6 +121,7 @@ WRITING = [
     (["fit-spiral", "--p1", "0,300,45", "--p2", "600,0,0", "--mu", "0.2", "--emit-case", "{folder}/c.yaml"],
      "--emit-case"),
     (["simulate", PLANE, "--geojson", "{folder}/g.geojson"], "--geojson"),
+    (["simulate", PLANE, "--dt", "1", "--snapshots", "{folder}/n.csv"], "--snapshots"),
     (["sweep", PLANE, "--param", "friction.mu", "--values", "0.3", "--plot", "{folder}/s.png"], "--plot"),
     (["empirical", "--volume", "1e6", "--plot", "{folder}/e.png"], "--plot"),
     (["profile", PLANE, "--csv", "{folder}/p.csv"], "--csv"),

@@ -102,6 +102,9 @@ def test_the_table_fits_80_columns_with_what_matters_and_no_number_cut():
         assert header in shown, header
     tokens = shown.split()
     for record in simulated(*BUNDLED):
+        if record.get("model") == "flow":  # in a table of its own (tests/test_flow_cases.py)
+            assert record["motion"] in shown
+            continue
         for key in ("v_foot", "s_flat", "peak_amplification", "H_over_L"):
             if record[key] is not None:
                 assert f"{record[key]:.4g}" in tokens, (record["name"], key)
@@ -116,6 +119,8 @@ def test_a_wider_terminal_shows_more_columns_with_every_number_whole():
         assert header in shown, header
     tokens = shown.split()
     for record in simulated(*BUNDLED):  # numbers never wrap: each whole on its row
+        if record.get("model") == "flow":
+            continue
         for key in ("L", "t_foot", "v_max"):
             if record[key] is not None:
                 assert f"{record[key]:.4g}" in tokens, (record["name"], key)

@@ -4,14 +4,10 @@ from __future__ import annotations
 
 import csv
 
+from ..api import MAX_ROWS
 from ..flow_results import SNAPSHOT_COLUMNS
-from ..physics.history import MAX_ROWS
 from .files import guarded, write_numbered
 from .output import progress, say
-
-
-class _TooManySnapshotRows(ValueError):
-    pass
 
 
 def write_snapshot_files(results, path: str, count: int, dt: float, errors) -> None:
@@ -29,19 +25,12 @@ def write_snapshot_files(results, path: str, count: int, dt: float, errors) -> N
 
 
 def _write(target, result, dt: float, errors) -> None:
-    elements = result.case.flow.elements
     with open(target, "w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(SNAPSHOT_COLUMNS)
-        written = [0]
 
         def sink(snapshot):
-            written[0] += elements
-            if written[0] > MAX_ROWS:
-                raise _TooManySnapshotRows(
-                    f"--dt: {dt:g} s gives more than {MAX_ROWS:,} rows ({elements} a snapshot); give a longer --dt"
-                )
             columns = [snapshot[key] for key in SNAPSHOT_COLUMNS]
             writer.writerows(zip(*[[f"{value:.10g}" for value in column] for column in columns]))
 
-        guarded(errors, result.case, lambda: result.snapshots(dt, sink))
+        guarded(errors, result.case, lambda: result.snapshots(dt, sink, MAX_ROWS))

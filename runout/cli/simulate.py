@@ -52,30 +52,41 @@ def table_columns(records) -> list:
     return shown[:after] + moved + shown[after:] + [Column("reading", "reading", optional=True)]
 
 
-#: A flow-slide's columns (SPEC §4.3): its front and centre of mass at rest beside the block's.
+#: A flow-slide's table (SPEC §4.3): its front and centre of mass at rest, and beside them the
+#: single block released at the mass's centre of mass.
 FLOW_COLUMNS = [
+    Column("case", "name"),
+    Column("motion", "motion"),
     Column("L_front\nm", "L_front", 4),
     Column("H/L\nfront", "H_over_L_front", 4),
     Column("L_com\nm", "L_com", 4),
     Column("H/L\ncom", "H_over_L_com", 4),
-    Column("H/L block\nfrom com", "block_H_over_L", 4),
+    Column("block L\nm", "block_L", 4),
+    Column("block\nH/L", "block_H_over_L", 4),
     Column("h_max\nm", "h_max_deposit", 3, optional=True),
+    Column("deposit\nm", "deposit_length", 4, optional=True),
+    Column("v_max\nm/s", "v_max", 4, optional=True),
     Column("t_stop\ns", "t_stop", 4, optional=True),
+    Column("K", "K", optional=True),
 ]
 
 
 def print_results(records, wide: bool) -> None:
-    """The table of simulated cases: the block's columns, and a flow's beside them."""
-    flows = [record for record in records if record.get("model") == "flow"]
+    """The table of simulated cases; flow-slides in a table of their own after the blocks'."""
     blocks = [record for record in records if record.get("model") != "flow"]
-    columns = table_columns(blocks) if blocks else COLUMNS[:2]
+    flows = [record for record in records if record.get("model") == "flow"]
+    if blocks:
+        print_table("runout: sliding block (Vardoulakis 2008)", table_columns(blocks), blocks, wide=wide)
     if flows:
-        columns = columns[:2] + FLOW_COLUMNS + columns[2:]
         for record in flows:
-            record["block_H_over_L"] = None if record["block"] is None else record["block"]["H_over_L"]
-    rows = [{column.key: record.get(column.key) for column in columns} for record in records]
-    title = "runout: sliding block (Vardoulakis 2008)" + (" and flow-slide (§7)" if flows else "")
-    print_table(title, columns, rows, wide=wide)
+            block = record["block"] or {}
+            record["block_L"], record["block_H_over_L"] = block.get("L"), block.get("H_over_L")
+            pressure = record["earth_pressure"]
+            record["K"] = (
+                f"{pressure['active']:.3g}" if pressure["internal_friction_deg"] is None
+                else f"{pressure['active']:.3g}/{pressure['passive']:.3g}"
+            )  # fmt: skip
+        print_table("runout: flow-slide (§7), front and centre of mass at rest", FLOW_COLUMNS, flows, wide=wide)
 
 
 def csv_mixed(record: dict) -> str:

@@ -44,6 +44,10 @@ CFL = 0.5
 GROUND_STEP = 0.01
 #: The most steps a run may take before it is refused as not coming to rest.
 MAX_STEPS = 200_000
+#: The artificial viscosity of compressed elements (von Neumann & Richtmyer 1950):
+#: ``q = h Δu (C₂ Δu − C₁ c)`` for ``Δu < 0``, added to the pressure; it spreads a shock (the
+#: fast part of a mass running into its slow part) over a few elements rather than let the nodes ring.
+VISCOSITY_QUADRATIC, VISCOSITY_LINEAR = 1.0, 0.3
 #: Active/passive switch: a strain rate beyond ± this fraction of √(g / mass length) [1/s] changes the state.
 SWITCH_RATE = 1e-3
 
@@ -216,6 +220,8 @@ class _Forces:
             element_normal = np.maximum(g * np.cos(slope[n_nodes:]) + mean_u**2 * curvature[n_nodes:], 0.0)
             h = self.problem.areas / lengths
             p = 0.5 * k * element_normal * h * h  # ½ K n h²
+            closing = np.minimum(np.diff(u), 0.0)  # an artificial viscosity where an element is compressed
+            p = p + h * closing * (VISCOSITY_QUADRATIC * closing - VISCOSITY_LINEAR * np.sqrt(k * element_normal * h))
             force = np.concatenate(([0.0], p)) - np.concatenate((p, [0.0]))
             driving = driving + force / self.mass
         resist = self.mu * normal
