@@ -183,6 +183,17 @@ def test_k1_keeps_order_and_the_front_runs_ahead():
     assert result.L_front > result.block["L"]  # the front runs beyond the block released at the centre of mass
 
 
+def test_active_passive_deposit_comes_to_rest():
+    """Example 2 with φ = 30° (K 0.53 active, 2.81 passive) rests within a minute, its centre of mass
+    beside the K = 1 run's; with each element's own K unsmoothed its nodes rang for hours."""
+    problem = runout.read_cases(EXAMPLE2)[0].problem
+    pressure = EarthPressure.savage_hutter(math.radians(30.0), math.atan(0.3))
+    run = run_flow(FlowSpec(Release(200.0, 10.0), pressure, 200).problem(problem))
+    _, isotropic = example2_flow(1.0)
+    assert run.stopped and run.t_stop < 60.0
+    assert_allclose(run.com_s, run_flow(isotropic).com_s, rtol=0.01)
+
+
 def test_volume_is_conserved():
     """Σ h l of the deposit (h from the final element lengths) against the released length · thickness."""
     _, flow = example2_flow(1.0)

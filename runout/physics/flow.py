@@ -42,14 +42,16 @@ from .friction import FrictionLaw
 CFL = 0.5
 #: The step bound of the ground's own scale, in units of √(ℓ / g).
 GROUND_STEP = 0.01
-#: The most steps a run may take before it is refused as not coming to rest.
-MAX_STEPS = 200_000
+#: The most steps a run may take before it is refused as not coming to rest: this many per element,
+#: and at least MIN_STEPS (the bundled cases take 5 to 20 per element).
+STEPS_PER_ELEMENT, MIN_STEPS = 500, 100_000
 #: The artificial viscosity of compressed elements (von Neumann & Richtmyer 1950):
 #: ``q = h Δu (C₂ Δu − C₁ c)`` for ``Δu < 0``, added to the pressure; it spreads a shock (the
 #: fast part of a mass running into its slow part) over a few elements rather than let the nodes ring.
 VISCOSITY_QUADRATIC, VISCOSITY_LINEAR = 1.0, 0.3
-#: Active/passive switch: a strain rate beyond ± this fraction of √(g / mass length) [1/s] changes the state.
-SWITCH_RATE = 1e-3
+#: Active/passive: the strain [-] over which an element's K goes from the active value to the passive one
+#: (compressed) or back (extended), as DAN's pressure coefficient follows the strain (Hungr 1995).
+SWITCH_STRAIN = 0.05
 
 
 @dataclass(frozen=True)
@@ -265,9 +267,8 @@ def run_flow(
     s = np.array(problem.nodes, dtype=float)
     u = np.full(s.size, problem.release_speed, dtype=float)
     areas = problem.areas
-    state = np.ones(areas.size)  # +1 active, −1 passive: a mass released extends first
-    mass_length = max(s[-1] - s[0], 1e-9)
-    switch = SWITCH_RATE * math.sqrt(problem.gravity / mass_length)
+    k = np.full(areas.size, ep.active)  # a mass released extends first
+    stiffness = (ep.passive - ep.active) / SWITCH_STRAIN  # dK per unit compressive strain
     ground_dt = problem.ground_step * math.sqrt(problem.length_scale / problem.gravity)
     overtaking = ep.active == 0.0 and ep.passive == 0.0
     t, steps, moved = 0.0, 0, False
@@ -290,16 +291,14 @@ def run_flow(
     if sink is not None:
         sink(0.0, s.copy(), u.copy())
         next_sample = every
-    k = np.where(state > 0, ep.active, ep.passive)
     driving, resist, drag, _ = forces(s, u, k)
+    previous_dt, most_steps = 0.0, max(MIN_STEPS, STEPS_PER_ELEMENT * areas.size)
     v_max = abs(problem.release_speed)
     v_front_max = v_max
     while True:
         lengths = np.diff(s)
-        if ep.active != ep.passive:  # the active/passive state by the strain rate, with a dead band
-            rate = np.diff(u) / lengths
-            state = np.where(rate > switch, 1.0, np.where(rate < -switch, -1.0, state))
-            k = np.where(state > 0, ep.active, ep.passive)
+        if stiffness:  # K follows the strain between the active and the passive value: no jump on noise
+            k = _smoothed(np.clip(k - stiffness * _strain_rate(s, u) * previous_dt, ep.active, ep.passive))
         dt = ground_dt
         if forces.pressure:
             normal_scale = problem.gravity  # n ≤ g (1 + u²κ/g): the wave speed at the elements
@@ -311,7 +310,7 @@ def run_flow(
             dt = until - t
             if dt <= 0.0:
                 break
-        half = 0.5 * dt
+        half, previous_dt = 0.5 * dt, dt
         u_half = _kick(u, driving, resist, drag, half)
         s_new = s + dt * u_half
         driving, resist, drag, _ = forces(s_new, u_half, k)
@@ -342,13 +341,41 @@ def run_flow(
         v_max = max(v_max, float(np.max(speed)))
         v_front_max = max(v_front_max, abs(float(u[int(np.argmax(s))])))
         record(t, s, u)
-        if steps >= MAX_STEPS:
-            raise ValueError(f"the flow did not come to rest within {MAX_STEPS} steps ({t:.4g} s)")
+        if steps >= most_steps:
+            raise ValueError(
+                f"the flow did not come to rest within {most_steps} steps ({t:.4g} s): its deposit keeps moving"
+                " (a large passive earth pressure can keep it so; try a lower internal_friction_deg or K)"
+            )
     if sink is not None and (every is None or t > next_sample - every):
         sink(t, s.copy(), u.copy())
     arrays = {key: np.asarray(values) for key, values in series.items()}
     stopped = not (np.any(u) or t >= until)
     return FlowRun(problem, s, u, t, stopped, moved, v_max, v_front_max, first_overtake, arrays, steps)
+
+
+def _strain_rate(s, u):
+    """∂u/∂s of each element for its K [1/s]: the mean of its two nodes' central differences (over
+    two elements each), which an odd-even mode of the nodes (u alternating from node to node) does
+    not see, so that K does not feed that mode."""
+    if s.size < 3:
+        return np.diff(u) / np.diff(s)
+    at_nodes = np.empty(s.size)
+    at_nodes[1:-1] = (u[2:] - u[:-2]) / (s[2:] - s[:-2])
+    at_nodes[0], at_nodes[-1] = (u[1] - u[0]) / (s[1] - s[0]), (u[-1] - u[-2]) / (s[-1] - s[-2])
+    return 0.5 * (at_nodes[1:] + at_nodes[:-1])
+
+
+def _smoothed(k):
+    """One pass of the filter (¼, ½, ¼) over the elements' K (the end elements kept).
+
+    A deposit held by friction is at rest only where K varies slowly: a jump ΔK between two
+    elements pushes their node with about ΔK g h / (2 l), more than the friction µ g once
+    ΔK > 2 µ l / h (0.1 for 200 elements of Example 2). K from each element's own strain history
+    varies from element to element; unsmoothed, those jumps kept a deposit's nodes moving at
+    ±2 m/s for hours of simulated time."""
+    if k.size < 3:
+        return k
+    return np.concatenate((k[:1], 0.25 * k[:-2] + 0.5 * k[1:-1] + 0.25 * k[2:], k[-1:]))
 
 
 def _hermite(s0, s1, u0, u1, dt, theta):
