@@ -326,7 +326,7 @@ def run_flow(
                 first_overtake = (t + when * dt, float(s[j + 1] + when * (s_new[j + 1] - s[j + 1])))
         elif not overtaking and np.any(np.diff(s_new) <= 0.0):
             raise ValueError("an element of the flow closed up (its ends met): the step is too long for this ground")
-        if not np.any(u_new) and not np.any(u_half):  # nothing moved in this step, nor will in the next
+        if not (np.any(u) or np.any(u_half) or np.any(u_new)):  # nothing moved in this step, nor will in the next
             break
         if sink is not None:
             while next_sample <= t + dt:
