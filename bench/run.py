@@ -474,6 +474,17 @@ def flow_benchmark(repeats=5):
         verdict = "ok" if flow < target else "MISSED"
         print(f"{name:34s} {case.flow.elements:8d} {steps:6d} {flow:8.3f} {block * 1e3:9.2f} {flow / block:10.0f}"
               f"  < {target:g} s {verdict}")  # fmt: skip
+    from runout.probabilistic import monte_carlo
+
+    base = runout.read_cases(str(CASES / "flow-slide-example2.yaml"))[0]
+    uncertain = {"friction.mu": {"dist": "uniform", "low": 0.25, "high": 0.35},
+                 "release.thickness": {"dist": "uniform", "low": 5.0, "high": 15.0}}  # fmt: skip
+    case = runout.case_from_dict({**base.mapping, "uncertain": uncertain})
+    start = time.perf_counter()
+    study = monte_carlo(case, 100, seed=1)
+    seconds = time.perf_counter() - start
+    print(f"probabilistic, 100 samples of the Example 2 slab: {seconds:.2f} s ({seconds / 100 * 1e3:.0f} ms a sample,"
+          f" P(front beyond 500 m) = {study.exceedance(500.0)[0]:.2f})")  # fmt: skip
 
 
 if __name__ == "__main__":

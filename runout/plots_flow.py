@@ -36,7 +36,7 @@ def flow_figure(result):
     profile.plot(gx, gz, color="0.3", lw=1.0, label="ground")
     relief = max(float(np.ptp(gz)), float(np.ptp(gx)) * 0.05, 1.0)
     largest = max(float(np.max(shot["h"])) for shot in shots)
-    scale = 0.04 * relief / largest
+    scale = max(1.0, round(0.1 * relief / largest))  # the thickness exaggerated to show
     colours = matplotlib.colormaps["viridis"](np.linspace(0.0, 0.9, len(shots)))
     for shot, colour in zip(shots, colours):
         slope, _ = ground.geometry(shot["s"])

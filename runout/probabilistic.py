@@ -137,6 +137,10 @@ def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
 
 _OUTCOME_NAMES = ("released", "reached_foot", "unbounded", "L", "H", "H_over_L", "stop_x", "stop_z", "past_foot",
                   "v_foot", "v_max", "reach_x")  # fmt: skip
+#: A flow-slide's (SPEC §4.3): its front and centre of mass at rest, P(front beyond x) and P(centre of mass beyond x).
+FLOW_QUANTITIES = ("L_front", "L_com", "front_x", "com_x", "H_over_L_front", "H_over_L_com", "v_max", "v_front_max",
+                   "h_max_deposit")  # fmt: skip
+_FLOW_OUTCOME_NAMES = ("released", *FLOW_QUANTITIES, "deposit_length")
 
 
 def _outcomes(columns: RunColumns) -> dict[str, np.ndarray]:
@@ -161,11 +165,28 @@ class Study:
     redrawn: int  #: draws the case could not take, drawn again
     results: tuple[Result, ...]
 
+    @property
+    def flow(self) -> bool:
+        """Whether the case is a flow-slide: the study counts its front and centre of mass."""
+        return self.case.model == "flow"
+
+    @property
+    def quantities(self) -> tuple[str, ...]:
+        """What the statistics summarise: :data:`QUANTITIES`, or a flow's :data:`FLOW_QUANTITIES`."""
+        return FLOW_QUANTITIES if self.flow else QUANTITIES
+
+    @property
+    def outcome_names(self) -> tuple[str, ...]:
+        return _FLOW_OUTCOME_NAMES if self.flow else _OUTCOME_NAMES
+
     @cached_property
     def outcomes(self) -> dict[str, np.ndarray]:
         """Per sample: the summarised quantities (``nan`` where one does not exist, ``inf`` for no end),
-        and ``released``, ``reached_foot``, ``unbounded``, ``H``, ``stop_z``."""
-        return _outcomes(RunColumns.of_results(self.results))
+        and ``released``, ``reached_foot``, ``unbounded``, ``H``, ``stop_z`` (a flow: its own, and ``released``)."""
+        columns = RunColumns.of_results(self.results)
+        if self.flow:
+            return {name: columns.column(name) for name in _FLOW_OUTCOME_NAMES}
+        return _outcomes(columns)
 
     @property
     def samples(self) -> int:
@@ -173,12 +194,14 @@ class Study:
 
     def statistics(self) -> dict[str, dict]:
         """For each of :data:`QUANTITIES`, its :func:`summary` over the samples where it exists."""
-        return {name: summary(self.outcomes[name]) for name in QUANTITIES}
+        return {name: summary(self.outcomes[name]) for name in self.quantities}
 
-    def exceedance(self, x: float, of: str = "stop_x") -> tuple[float, tuple[float, float]]:
+    def exceedance(self, x: float, of: str | None = None) -> tuple[float, tuple[float, float]]:
         """P(stop beyond ``x``): the share of samples stopping at an x greater than ``x`` (an
         unbounded run-out does), and its Wilson interval; with ``of="reach_x"``, P(reach beyond
-        ``x``): the block gets there, whether or not it slides back."""
+        ``x``): the block gets there, whether or not it slides back. A flow's default is its front
+        (``front_x``); ``of="com_x"`` its centre of mass."""
+        of = of or ("front_x" if self.flow else "stop_x")
         beyond = int(np.count_nonzero(self.outcomes[of] > x))
         return beyond / self.samples, wilson_interval(beyond, self.samples)
 
@@ -188,6 +211,11 @@ class Study:
         exceedances = []
         for x in beyond:
             probability, interval = self.exceedance(x)
+            if self.flow:  # P(front beyond x), P(centre of mass beyond x)
+                centre, centre_interval = self.exceedance(x, "com_x")
+                exceedances.append({"x": x, "probability": probability, "ci95": list(interval),
+                                    "com_probability": centre, "com_ci95": list(centre_interval)})  # fmt: skip
+                continue
             reached, reach_interval = self.exceedance(x, "reach_x")
             exceedances.append({
                 "x": x, "probability": probability, "ci95": list(interval),
@@ -212,7 +240,7 @@ class Study:
         for index in range(self.samples):
             drawn = {key: float(value) for key, value in zip(self.keys, self.draws[index])}
             record = {"sample": index + 1, **drawn, "motion": self.results[index].motion}
-            for name in _OUTCOME_NAMES:
+            for name in self.outcome_names:
                 value = outcomes[name][index].item()
                 record[name] = None if isinstance(value, float) and math.isnan(value) else value
             yield record
@@ -229,8 +257,6 @@ def monte_carlo(
     and :class:`~.api.SimulationError` for a sample the engine cannot compute.
     """
     _check(method, "raise")
-    if case.model != "block":
-        raise StudyError(f"monte_carlo is not yet for model: flow ({case.name!r})")
     if samples < 1:
         raise ValueError(f"samples must be at least 1, got {samples}")
     draws, cases, redrawn = sample_cases(case, samples, seed, lhs)

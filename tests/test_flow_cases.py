@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
+from numpy.testing import assert_allclose
 
 import runout
 from runout.cli import main
@@ -101,9 +103,29 @@ def test_series_and_snapshots_files(tmp_path):
     assert len(lines) == 1 + 200 * 5  # t = 0, 10, 20, 30 and at rest, 200 elements each
 
 
-@pytest.mark.parametrize("command", [["sweep-mu", "--mu", "0.2,0.3"], ["back-analyse", "--stop-x", "100"]])
+@pytest.mark.parametrize(
+    "command", [["sweep-mu", "--mu", "0.2,0.3"], ["back-analyse", "--stop-x", "100"], ["empirical", "--volume", "1e6"]]
+)
 def test_commands_not_yet_for_flows(command):
     name, *options = command
     result = CliRunner().invoke(main, [name, "cases/flow-slide-example2.yaml", *options])
     assert result.exit_code == 1
     assert "is not yet for model: flow" in result.stderr
+
+
+def test_probabilistic_on_a_flow_counts_its_front_and_centre_of_mass():
+    """The study's statistics and P(front beyond x) against the sampled cases simulated one by one."""
+    from runout.probabilistic import monte_carlo, sample_cases
+
+    uncertain = {"friction.mu": {"dist": "uniform", "low": 0.25, "high": 0.35}}
+    case = runout.case_from_dict({**changed(flow={"elements": 40}), "uncertain": uncertain})
+    study = monte_carlo(case, 8, seed=2)
+    _, cases, _ = sample_cases(case, 8, seed=2)
+    fronts = np.array([runout.simulate(one).front["x"] for one in cases])
+    centres = np.array([runout.simulate(one).centre_of_mass["x"] for one in cases])
+    assert_allclose(study.statistics()["front_x"]["mean"], fronts.mean(), rtol=1e-12)
+    assert_allclose(study.statistics()["com_x"]["mean"], centres.mean(), rtol=1e-12)
+    x = float(np.median(fronts))
+    (beyond,) = study.values([x])["beyond"]
+    assert beyond["probability"] == np.count_nonzero(fronts > x) / 8
+    assert beyond["com_probability"] == np.count_nonzero(centres > x) / 8

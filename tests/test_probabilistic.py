@@ -186,12 +186,8 @@ def test_every_bundled_track_and_law_samples(path):
     if case.problem.friction.law == "voellmy":
         block["friction.xi"] = {"dist": "lognormal", "median": 500.0, "sigma_log": 0.5}
     sampled = runout.case_from_dict({**case.mapping, "uncertain": block}, source=case.source)
-    if case.model == "flow":  # not yet: refused rather than sampled as a block
-        with pytest.raises(StudyError, match="not yet for model: flow"):
-            monte_carlo(sampled, 20, seed=3)
-        return
-    study = monte_carlo(sampled, 20, seed=3)
-    assert study.statistics()["L"]["count"] == 20
+    study = monte_carlo(sampled, 20 if case.model == "block" else 4, seed=3)
+    assert study.statistics()["L_front" if case.model == "flow" else "L"]["count"] == study.samples
     assert_allclose([result.case.problem.friction.mu for result in study.results], study.draws[:, 0], rtol=0)
 
 

@@ -34,13 +34,13 @@ def _read(paths, defaults=None):
             yield item
 
 
-def valid_cases(paths, report, defaults=None):
+def valid_cases(paths, report, defaults=None, flows: bool = False):
     """Valid cases of all files in order, as they are read; each invalid one goes to ``report(error)``,
-    and so does a flow-slide, which the commands reading cases this way do not run yet."""
+    and so does a flow-slide unless ``flows`` (most commands reading cases this way do not run one yet)."""
     for item in _read(paths, defaults):
         if isinstance(item, CaseError):
             report(item)
-        elif item.model != "block":
+        elif not flows and item.model != "block":
             report(not_for_flows(item))
         else:
             yield item

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..api import SimulationError
-from ..probabilistic import QUANTILES, QUANTITIES, StudyError, monte_carlo
+from ..probabilistic import QUANTILES, StudyError, monte_carlo
 from .files import OutputFile, check_plot_path, plot_option, save_plots, write_numbered
 from .inputs import Errors, valid_cases, where
 from .notes import say_study_notes
@@ -17,6 +17,8 @@ from .output import _csv_cell as csv_cell
 from .simulate import method_options
 
 UNITS = {"L": "m", "past_foot": "m", "stop_x": "m", "v_foot": "m/s", "H_over_L": "-", "v_max": "m/s", "reach_x": "m"}
+UNITS |= {"L_front": "m", "L_com": "m", "front_x": "m", "com_x": "m", "H_over_L_front": "-", "H_over_L_com": "-"}
+UNITS |= {"v_front_max": "m/s", "h_max_deposit": "m"}
 STAT_COLUMNS = [("quantity", "quantity", None), ("unit", "unit", None)]
 STAT_COLUMNS += [(name, name, 6) for name in ("mean", "sd", *QUANTILES)] + [("samples", "count", None)]
 BEYOND_COLUMNS = [
@@ -28,6 +30,16 @@ BEYOND_COLUMNS = [
     ("95% low ", "reach_low", 4),
     ("95% high ", "reach_high", 4),
 ]
+#: A flow's: P(front beyond x) and P(centre of mass beyond x).
+FLOW_BEYOND_COLUMNS = [
+    ("x m", "x", 6),
+    ("P(front beyond x)", "probability", 4),
+    ("95% low", "low", 4),
+    ("95% high", "high", 4),
+    ("P(com beyond x)", "com_probability", 4),
+    ("95% low ", "com_low", 4),
+    ("95% high ", "com_high", 4),
+]
 
 
 def print_study(records) -> None:
@@ -38,9 +50,17 @@ def print_study(records) -> None:
             f"{record['name']}: {record['samples']} samples ({sampling}, seed {record['seed']}),"
             f" released {record['released_fraction']:.4g}, redrawn {record['redrawn']}"
         )
-        rows = [{"quantity": name, "unit": UNITS[name], **record["stats"][name]} for name in QUANTITIES]
+        rows = [{"quantity": name, "unit": UNITS[name], **stats} for name, stats in record["stats"].items()]
         print_table(title, STAT_COLUMNS, rows)
-        if record["beyond"]:
+        if record["beyond"] and "com_probability" in record["beyond"][0]:
+            rows = [
+                {**item, "low": item["ci95"][0], "high": item["ci95"][1], "com_low": item["com_ci95"][0],
+                 "com_high": item["com_ci95"][1]}
+                for item in record["beyond"]
+            ]  # fmt: skip
+            title = "P(front beyond x) and P(centre of mass beyond x), Wilson 95% intervals"
+            print_table(title, FLOW_BEYOND_COLUMNS, rows)
+        elif record["beyond"]:
             rows = [
                 {**item, "low": item["ci95"][0], "high": item["ci95"][1], "reach_low": item["reach_ci95"][0],
                  "reach_high": item["reach_ci95"][1]}
@@ -57,11 +77,12 @@ def flat_record(record: dict) -> dict:
     for number, item in enumerate(record["beyond"], start=1):
         flat.update({f"beyond_{number}_x": item["x"], f"beyond_{number}_probability": item["probability"]})
         flat.update({f"beyond_{number}_ci95_low": item["ci95"][0], f"beyond_{number}_ci95_high": item["ci95"][1]})
-        flat[f"beyond_{number}_reach_probability"] = item["reach_probability"]
+        other = "com" if "com_probability" in item else "reach"  # a flow's centre of mass, a block's reach
+        flat[f"beyond_{number}_{other}_probability"] = item[f"{other}_probability"]
         flat.update(
             {
-                f"beyond_{number}_reach_ci95_low": item["reach_ci95"][0],
-                f"beyond_{number}_reach_ci95_high": item["reach_ci95"][1],
+                f"beyond_{number}_{other}_ci95_low": item[f"{other}_ci95"][0],
+                f"beyond_{number}_{other}_ci95_high": item[f"{other}_ci95"][1],
             }
         )
     return flat
@@ -119,7 +140,7 @@ def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_
     output_format = resolve_format(output_format)
     writer = Writer(output_format, print_study)
     errors, studies = Errors(), []
-    for item in valid_cases([case], errors.report):
+    for item in valid_cases([case], errors.report, flows=True):
         try:
             with progress(f"sampling {item.name}", total=samples) as advance:
                 study = monte_carlo(item, samples, seed, lhs, method, tol, progress=advance)
@@ -148,4 +169,8 @@ def _write_files(studies, beyond, samples_path, plot_path, errors) -> None:
     if plot_path and studies:
         from ..plots import exceedance_figure
 
-        save_plots([exceedance_figure(study, beyond) for study in studies], plot_path)
+        if any(study.flow for study in studies):
+            errors.report("--plot: the exceedance figure is not yet for model: flow (the tables and JSON are)")
+            studies = [study for study in studies if not study.flow]
+        if studies:
+            save_plots([exceedance_figure(study, beyond) for study in studies], plot_path)
