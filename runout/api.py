@@ -179,8 +179,12 @@ def _sweep(template: Case, cases: list, method: str, tol: float, errors: str, pr
 
     settings, runs = Settings(tolerance=tol), []
     solvable = [case for case in cases if not isinstance(case, CaseError)]
+    flow = template.model == "flow"
     for start in range(0, len(solvable), BATCH):
-        runs.extend(BLOCK.runs([case.problem for case in solvable[start : start + BATCH]], method, settings))
+        batch = solvable[start : start + BATCH]
+        runs.extend(
+            MODELS["flow"].runs(batch) if flow else BLOCK.runs([case.problem for case in batch], method, settings)
+        )
         _count(progress, len(runs) - start)
     runs, failures = iter(runs), {}
     every = [case if isinstance(case, CaseError) else next(runs) for case in cases]
@@ -191,7 +195,13 @@ def _sweep(template: Case, cases: list, method: str, tol: float, errors: str, pr
             failures[row] = SimulationError.of(case, run)
             if errors == "raise":
                 raise failures[row]
-    columns = RunColumns.of_runs([template if isinstance(case, CaseError) else case for case in cases], every)
+    rows = [template if isinstance(case, CaseError) else case for case in cases]
+    if flow:
+        from .flow_model import flow_columns
+
+        columns = flow_columns(rows, every)
+    else:
+        columns = RunColumns.of_runs(rows, every)
     return Sweep(columns, [None if isinstance(case, CaseError) else case for case in cases], tol, failures)
 
 
@@ -277,7 +287,6 @@ def sweep(
     if given, is called as values are computed.
     """
     _check(method, errors)
-    block_only(case, "sweep")
     from .parameters import cases_at  # not for `import runout`: startup counts
 
     values = [float(value) for value in values]

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .api import _check, block_only, simulate
+from .api import _check, simulate
 from .cases import Case, CaseError
 from .parameters import cases_at
 from .physics.curvature import Settings
@@ -31,13 +31,18 @@ from .physics.registry import law_of
 from .results import Result, json_ready
 
 #: What can be observed, and its unit.
-KINDS = {"stop_x": "m", "past_foot": "m", "runout": "m", "travel_angle_deg": "°"}
+KINDS = {"stop_x": "m", "past_foot": "m", "runout": "m", "travel_angle_deg": "°", "front_x": "m"}
+#: What a flow-slide's front can be fitted to (SPEC §4): its x at rest, and its run-out L_front.
+FLOW_KINDS = ("front_x", "runout")
 SYMBOLS = {"mu": "µ", "xi": "ξ"}
 #: Intervals of the grid of p on which every target is bracketed.
 GRID_INTERVALS = 48
 #: How near the grid's last node comes to the end of µ's range, as a fraction of it: the run-out
 #: there is about a millimetre (closer, the first integral's travel time loses its digits).
 END_GAP = 1e-6
+#: The least µ searched for a flow-slide: without friction a mass never rests, and near it the run
+#: out on the flat takes thousands of steps.
+FLOW_LOWEST_MU = 0.05
 #: The values of ξ searched [m/s²]: wider than any in use (SPEC §3.2: 500 to 4000).
 XI_RANGE = (10.0, 1e6)
 #: Relative residual the iterations aim at; the most a solution may keep (SPEC: 1e-6).
@@ -67,8 +72,8 @@ class StopJump(BackAnalysisError):
     def _message(self) -> str:
         symbol, kind, unit = SYMBOLS[self.parameter], self.target.kind, self.target.unit
         sides = [observed(kind, run) for run in (self.before, self.after)]
-        stops = [run.stop[0] if run.stop is not None else math.inf for run in (self.before, self.after)]
-        turns = [run.reversals for run in (self.before, self.after)]
+        stops = [_end_x(run) for run in (self.before, self.after)]
+        turns = [0 if _is_flow(run) else run.reversals for run in (self.before, self.after)]
         reversals = f", reversals {turns[0]} and {turns[1]}" if turns[0] != turns[1] else ""
         low, high = _distinct(self.low, self.high)
         return (
@@ -112,7 +117,8 @@ class Parameter:
         problem = case.problem
         if name == "mu":
             held_above = problem.release_speed == 0.0 and problem.release_slope < 0.5 * math.pi
-            return cls("mu", 0.0, problem.release_slope if held_above else 0.5 * math.pi)
+            low = math.atan(FLOW_LOWEST_MU) if case.model == "flow" else 0.0  # a flow needs friction to rest
+            return cls("mu", low, problem.release_slope if held_above else 0.5 * math.pi)
         if name == "xi":
             law = law_of(problem.friction)
             if law is None or "xi" not in law.inputs:
@@ -137,7 +143,7 @@ class Parameter:
         if self.name == "xi":
             return f"ξ from {XI_RANGE[0]:g} to {XI_RANGE[1]:g} m/s²"
         top = "∞" if self.high == 0.5 * math.pi else f"{math.tan(self.high):.6g} (tan of the release slope)"
-        return f"µ from 0 to {top}"
+        return f"µ from {math.tan(self.low):.6g} to {top}"
 
 
 @dataclass(frozen=True)
@@ -162,9 +168,22 @@ class Fit:
         return json_ready(self.values())
 
 
+def _is_flow(result) -> bool:
+    return result.case.model == "flow"
+
+
+def _end_x(result) -> float:
+    """Where the run ends [m]: the block's stop (``inf`` without one), a flow's front."""
+    if _is_flow(result):
+        return result.front["x"]
+    return result.stop[0] if result.stop is not None else math.inf
+
+
 def observed(kind: str, result: Result) -> float:
     """The observed quantity of ``kind`` in a run: ``inf`` for a length without end, ``nan`` for the
-    travel angle of a block that does not move."""
+    travel angle of a block that does not move; a flow's front (``front_x``, ``runout``: L_front)."""
+    if _is_flow(result):
+        return result.front["x"] if kind == "front_x" else result.L_front
     if kind == "travel_angle_deg":
         return math.degrees(result.travel_angle) if result.travel_angle is not None else math.nan
     record = result.values()
@@ -181,11 +200,13 @@ def _quantity(kind: str, result: Result) -> float:
     if kind == "travel_angle_deg":
         angle = result.travel_angle
         return math.degrees(result.case.problem.release_slope if angle is None else angle)
-    return result.L
+    return result.L_front if _is_flow(result) else result.L
 
 
 def _offset(kind: str, result: Result) -> float:
     """The observed length minus the run-out L [m]: where its origin is, relative to the release."""
+    if _is_flow(result):  # the front's x is the top's plus L_front
+        return result.release["x"] if kind == "front_x" else 0.0
     release_x, foot_x = result.release[0], result.foot[0]
     return {"runout": 0.0, "stop_x": release_x, "past_foot": release_x - foot_x, "travel_angle_deg": 0.0}[kind]
 
@@ -335,7 +356,11 @@ def back_analyse(
     compute raises :class:`~.api.SimulationError`.
     """
     _check(method, errors)
-    block_only(case, "back_analyse")
+    allowed = FLOW_KINDS if case.model == "flow" else tuple(kind for kind in KINDS if kind != "front_x")
+    for target in targets:
+        if target.kind not in allowed:
+            what = "a flow's (its front)" if case.model == "flow" else "a block's"
+            raise ValueError(f"{what} targets are {', '.join(allowed)}; got {target.kind}")
     search = Parameter.of(case, parameter)
     nodes = search.grid()
     runs = _runs(case, search, nodes, method, tol)

@@ -49,8 +49,12 @@ class FlowSlide:
     methods = ("lagrangian",)
 
     def solve(self, cases: Sequence[Case], method: str, settings: Settings) -> RunColumns:
-        runs = [_run(case) for case in cases]
-        return flow_columns(cases, runs)
+        return flow_columns(cases, self.runs(cases))
+
+    def runs(self, cases: Sequence[Case]) -> list:
+        """The flows of ``cases`` in order (a :class:`~.physics.flow.FlowRun` each), an exception in
+        place of one that failed."""
+        return [_run(case) for case in cases]
 
 
 def _run(case: Case):

@@ -13,10 +13,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .api import SimulationError, with_friction_coefficient
+from .api import SimulationError, result_of, with_friction_coefficient
 from .cases import Case
 from .columns import OK, PEAKS, REFUSED, RunColumns
-from .results import Result
 
 #: The keys of a record (SPEC §2.2, with the sweep's ``phi_deg`` and ``heim_excess``) that ``column`` gives.
 NUMBERS = (
@@ -61,7 +60,7 @@ class Sweep(Sequence):
         self.columns.resolve(*PEAKS)  # a value whose peaks alone fail is its error when read
         failed = self.columns.failed()[row]
         if not failed:
-            return Result(self.case(row), self.columns, row, self.tolerance)
+            return result_of(self.case(row), self.columns, row, self.tolerance)
         if row not in self._errors:  # an exact µ sweep's value the first integral gave no number for
             self._errors[row] = SimulationError.of(self.case(row), FloatingPointError(self.columns.message[row]))
         return self._errors[row]

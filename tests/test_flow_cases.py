@@ -103,9 +103,7 @@ def test_series_and_snapshots_files(tmp_path):
     assert len(lines) == 1 + 200 * 5  # t = 0, 10, 20, 30 and at rest, 200 elements each
 
 
-@pytest.mark.parametrize(
-    "command", [["sweep-mu", "--mu", "0.2,0.3"], ["back-analyse", "--stop-x", "100"], ["empirical", "--volume", "1e6"]]
-)
+@pytest.mark.parametrize("command", [["sweep-mu", "--mu", "0.2,0.3"], ["empirical", "--volume", "1e6"]])
 def test_commands_not_yet_for_flows(command):
     name, *options = command
     result = CliRunner().invoke(main, [name, "cases/flow-slide-example2.yaml", *options])
@@ -129,3 +127,47 @@ def test_probabilistic_on_a_flow_counts_its_front_and_centre_of_mass():
     (beyond,) = study.values([x])["beyond"]
     assert beyond["probability"] == np.count_nonzero(fronts > x) / 8
     assert beyond["com_probability"] == np.count_nonzero(centres > x) / 8
+
+
+def test_sweep_on_a_flow_gives_each_value_its_flow():
+    """runout.sweep over a flow key against each value's case simulated alone; a refused value in its row."""
+    case = runout.case_from_dict(changed(flow={"elements": 40}))
+    sweep = runout.sweep(case, "flow.earth_pressure", [0.0, 2.0, -1.0], errors="return")
+    assert isinstance(sweep[2], runout.CaseError)
+    for result, value in zip(sweep[:2], (0.0, 2.0)):
+        alone = runout.simulate(runout.case_from_dict(changed(flow={"elements": 40, "earth_pressure": value})))
+        assert result.to_dict() | {"source": None} == alone.to_dict() | {"source": None}
+    assert sweep[0].first_overtake is not None and sweep[1].first_overtake is None
+    assert runout.sweep(case, "flow.elements", [20.0])[0].elements == 20
+
+
+def test_sweep_command_on_a_flow():
+    arguments = ["sweep", "cases/flow-slide-example2.yaml", "--param", "friction.mu", "--values", "0.25,0.3"]
+    result = CliRunner().invoke(main, [*arguments, "--format", "json"])
+    assert result.exit_code == 0, result.output
+    rows = json.loads(result.stdout)
+    assert [row["value"] for row in rows] == [0.25, 0.3]
+    assert rows[0]["L_front"] > rows[1]["L_front"]  # less friction, farther
+
+
+def test_back_analysis_fits_the_front():
+    """The µ that puts a flow's front at a mapped x, and the run-out L measured to the front."""
+    from runout.backanalysis import Target, back_analyse
+
+    case = runout.case_from_dict(changed(flow={"elements": 20}))
+    (fit,) = back_analyse(case, [Target("front_x", 450.0)])
+    again = runout.simulate(runout.case_from_dict(changed(flow={"elements": 20}, friction={"mu": fit.value})))
+    assert_allclose(again.front["x"], 450.0, rtol=1e-6)
+    with pytest.raises(ValueError, match="a flow's \\(its front\\) targets are front_x, runout; got stop_x"):
+        back_analyse(case, [Target("stop_x", 450.0)])
+
+
+def test_back_analyse_command_on_a_flow(tmp_path):
+    document = changed(flow={"elements": 20})
+    path = tmp_path / "flow.yaml"
+    path.write_text(json.dumps(document))
+    result = CliRunner().invoke(main, ["back-analyse", str(path), "--runout", "780", "--format", "json"])
+    assert result.exit_code == 0, result.output
+    (record,) = json.loads(result.stdout)
+    assert record["observed"] == {"kind": "runout", "value": 780.0}
+    assert abs(record["L_front"] - 780.0) < 1e-3  # the run-out of a flow is its front's

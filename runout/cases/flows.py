@@ -99,11 +99,12 @@ def read_flow(document: dict, problem) -> FlowSpec:
     elements = DEFAULT_ELEMENTS
     if "elements" in spec:
         value = spec["elements"]
-        if isinstance(value, bool) or not isinstance(value, int) or not FEWEST_ELEMENTS <= value <= MOST_ELEMENTS:
+        whole = isinstance(value, (int, float)) and not isinstance(value, bool) and float(value).is_integer()
+        if not whole or not FEWEST_ELEMENTS <= value <= MOST_ELEMENTS:
             raise Invalid(
                 "flow.elements", f"must be a whole number from {FEWEST_ELEMENTS} to {MOST_ELEMENTS}, got {show(value)}"
             )
-        elements = value
+        elements = int(value)
     return FlowSpec(Release(length, thickness, shape), read_earth_pressure(spec, problem.friction.mu), elements)
 
 

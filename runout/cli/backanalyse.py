@@ -20,6 +20,7 @@ TARGET_OPTIONS = {
     "--past-foot": "past_foot",
     "--runout": "runout",
     "--travel-angle-deg": "travel_angle_deg",
+    "--front-x": "front_x",
 }
 SYMBOLS = {"mu": "µ", "xi": "ξ m/s²"}
 
@@ -41,6 +42,27 @@ def columns(parameter: str):
     ]
 
 
+def flow_columns(parameter: str):
+    """A flow's table: the front and the centre of mass of the run that fits."""
+    return [
+        ("case", "name", None),
+        ("observed", "observed_kind", None),
+        ("target", "observed_value", 6),
+        (SYMBOLS[parameter], parameter, 7),
+        ("residual", "residual", 2),
+        ("motion", "motion", None),
+        ("L_front m", "L_front", 6),
+        ("front x m", "front_x", 6),
+        ("L_com m", "L_com", 6),
+        ("H/L front", "H_over_L_front", 4),
+        ("fits", "solutions", None),
+    ]
+
+
+def print_rows(title: str, parameter: str, rows) -> None:
+    print_table(title, flow_columns(parameter) if "L_front" in rows[0] else columns(parameter), rows)
+
+
 def targets(given: dict) -> list[Target]:
     """The targets of the one target option given (comma-separated values)."""
     present = {option: text for option, text in given.items() if text is not None}
@@ -55,10 +77,12 @@ def targets(given: dict) -> list[Target]:
 
 def table_row(record: dict) -> dict:
     """The record with the columns a table shows flat."""
-    stop = record["stop"]
     observed = record["observed"]
-    return {**record, "observed_kind": observed["kind"], "observed_value": observed["value"],
-            "stop_x": None if stop is None else stop["x"]}  # fmt: skip
+    row = {**record, "observed_kind": observed["kind"], "observed_value": observed["value"]}
+    if record.get("model") == "flow":
+        return {**row, "front_x": record["front"]["x"]}
+    stop = record["stop"]
+    return {**row, "stop_x": None if stop is None else stop["x"]}
 
 
 def note_several(case, fits) -> None:
@@ -77,6 +101,9 @@ def note_several(case, fits) -> None:
 @click.option("--runout", "runout_length", help="Mapped horizontal run-out L from the release to the stop [m].")
 @click.option("--travel-angle-deg", help="Mapped travel angle atan(H/L) [°].")
 @click.option(
+    "--front-x", help="model: flow: mapped x of the deposit's front [m] (--runout is then measured to the front)."
+)
+@click.option(
     "--solve",
     type=click.Choice(("mu", "xi")),
     default="mu",
@@ -87,7 +114,7 @@ def note_several(case, fits) -> None:
 @method_options
 @click.pass_obj
 def back_analyse_command(
-    options, case, stop_x, past_foot, runout_length, travel_angle_deg, solve, output_format, method, tol
+    options, case, stop_x, past_foot, runout_length, travel_angle_deg, front_x, solve, output_format, method, tol
 ):
     """The friction coefficient µ (or Voellmy's ξ) that makes the block of CASE stop where it was mapped.
 
@@ -99,13 +126,13 @@ def back_analyse_command(
     back or runs on), that is said with the interval and the stops on either side: a note
     if other values fit the target, else an error.
     """
-    given = (stop_x, past_foot, runout_length, travel_angle_deg)
+    given = (stop_x, past_foot, runout_length, travel_angle_deg, front_x)
     wanted = targets(dict(zip(TARGET_OPTIONS, given)))
     output_format = resolve_format(output_format)
     title = "runout back-analyse: the friction that fits the mapped stop"
-    writer = Writer(output_format, functools.partial(print_table, title, columns(solve)))
+    writer = Writer(output_format, functools.partial(print_rows, title, solve))
     errors = Errors()
-    for item in valid_cases([case], errors.report):
+    for item in valid_cases([case], errors.report, flows=True):
         try:
             answers = back_analyse(item, wanted, solve, method, tol, errors="return")
         except SimulationError as error:

@@ -35,6 +35,12 @@ COLUMNS = [
 ]
 
 
+def _print_rows(title: str, rows, wide: bool) -> None:
+    """The table of a sweep: a flow's columns for a flow's rows."""
+    flow = "L_front" in rows[0]
+    print_table(title, FLOW_COLUMNS if flow else COLUMNS, rows, wide=wide)
+
+
 def parameter_values(values, low, high, steps) -> np.ndarray:
     """The values to sweep: ``--values``, or ``--min``/``--max`` in ``--steps`` even steps."""
     if values is not None:
@@ -51,9 +57,31 @@ def parameter_values(values, low, high, steps) -> np.ndarray:
 ROW_KEYS = ("name", "motion", "released", "reached_foot", "unbounded", "law", "H_over_L", "L", "H", "v_foot", "v_max")
 
 
+#: A flow-slide's row (SPEC §4.3): its front and centre of mass at rest.
+FLOW_ROW_KEYS = ("name", "motion", "released", "law", "L_front", "H_over_L_front", "L_com", "H_over_L_com", "v_max",
+                 "v_front_max", "t_stop", "method")  # fmt: skip
+FLOW_COLUMNS = [
+    Column("case", "name"),
+    Column("value", "value", 5),
+    Column("motion", "motion"),
+    Column("L_front\nm", "L_front", 5),
+    Column("H/L\nfront", "H_over_L_front", 4),
+    Column("L_com\nm", "L_com", 5),
+    Column("H/L\ncom", "H_over_L_com", 4),
+    Column("front\nx m", "front_x", 5, optional=True),
+    Column("com\nx m", "com_x", 5, optional=True),
+    Column("v_max\nm/s", "v_max", 4, optional=True),
+    Column("t_stop\ns", "t_stop", 4, optional=True),
+]
+
+
 def sweep_row(param: str, value: float, result) -> dict:
     """One row: the parameter's value and what the run gives (``error`` empty)."""
     record = result.values()
+    if record.get("model") == "flow":
+        row = {"param": param, "value": value, **{key: record[key] for key in FLOW_ROW_KEYS}}
+        places = {"front_x": record["front"]["x"], "com_x": record["centre_of_mass"]["x"]}
+        return {**row, **places, "error": None}
     row = {"param": param, "value": value, **{key: record[key] for key in ROW_KEYS + ("peak_amplification", "method")}}
     return {**row, **_places(record), "error": None}
 
@@ -65,9 +93,11 @@ def _places(record: dict) -> dict:
             "reversals": record["reversals"]}  # fmt: skip
 
 
-def error_row(param: str, value: float, name: str, method: str, reason: str) -> dict:
+def error_row(param: str, value: float, name: str, method: str, reason: str, flow: bool = False) -> dict:
     """The row of a value that failed: motion ``error``, no results, ``error`` the reason."""
     keys = ("param", "value", *ROW_KEYS, "peak_amplification", "method", "stop_x", "reach_x", "reversals", "error")
+    if flow:
+        keys = ("param", "value", *FLOW_ROW_KEYS, "front_x", "com_x", "error")
     row = dict.fromkeys(keys)
     return {**row, "param": param, "value": value, "name": name, "motion": "error", "method": method, "error": reason}
 
@@ -92,7 +122,8 @@ def _rows(item, param, values, method, tol, debug, errors, advance):
             raise outcome
         if isinstance(outcome, (CaseError, SimulationError)):
             errors.report(outcome, f"{param} = {value:g}")
-            yield error_row(param, value, item.name, method, _reason(outcome))
+            flow = item.model == "flow"
+            yield error_row(param, value, item.name, "lagrangian" if flow else method, _reason(outcome), flow)
         else:
             say_notes(outcome, f"{param} = {value:g}")
             yield sweep_row(param, value, outcome)
@@ -121,16 +152,19 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     values = parameter_values(values, low, high, steps)
     check_plot_path(plot_path)
     output_format = resolve_format(output_format)
-    table = functools.partial(print_table, f"runout sweep: against {param}", COLUMNS, wide=wide)
+    title = f"runout sweep: against {param}"
+    table = functools.partial(_print_rows, title, wide=wide)
     writer = Writer(output_format, table, lambda: sweep_row(param, 0.0, template()))
     errors, figures = Errors(), []
-    for item in valid_cases([case], errors.report):
+    for item in valid_cases([case], errors.report, flows=True):
         rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
             for row in _rows(item, param, values, method, tol, options["debug"], errors, advance):
                 rows.append(row)
                 writer.write(row)
-        if plot_path:
+        if plot_path and item.model == "flow":
+            errors.report(f"{item.source}: --plot: the sweep's figure is not yet for model: flow (its table is)")
+        elif plot_path:
             from ..plots import parameter_figure
 
             figures.append(parameter_figure(item.name, param, rows))
