@@ -148,8 +148,10 @@ def _block_from(case: Case, distance: float) -> dict:
         problem = released_further(case.problem, distance)
     except ValueError:
         return {}
-    method = "exact" if _has_exact(problem) else "curvature"
-    run = MODELS["block"].runs([problem], method, Settings())[0]
+    block = MODELS["block"]
+    run = block.runs([problem], "exact", Settings())[0] if _has_exact(problem) else None
+    if run is None or isinstance(run, Exception):  # no first integral, or one it refuses (a reversal)
+        run = block.runs([problem], "curvature", Settings())[0]
     if isinstance(run, Exception) or run.stop is None:
         return {}
     return {"block_x": run.stop[0], "block_z": run.stop[1], "block_L": run.L, "block_H_over_L": _nan(run.H_over_L)}

@@ -171,3 +171,19 @@ def test_back_analyse_command_on_a_flow(tmp_path):
     (record,) = json.loads(result.stdout)
     assert record["observed"] == {"kind": "runout", "value": 780.0}
     assert abs(record["L_front"] - 780.0) < 1e-3  # the run-out of a flow is its front's
+
+
+def test_a_flow_on_a_profile_with_a_counter_slope():
+    """On a surveyed profile the flow runs with the ground as read; the block from its centre of mass,
+    which turns back on the counter-slope (no first integral there), by the integrator."""
+    case = runout.case_from_dict(
+        {
+            "model": "flow", "track": {"profile": {"csv": "cases/profile-counter-slope.csv"}},
+            "release": {"x": 50.0, "length": 300.0, "thickness": 20.0}, "friction": {"mu": 0.3},
+            "flow": {"elements": 40},
+        }
+    )  # fmt: skip
+    result = runout.simulate(case)
+    assert result.block is not None
+    assert result.front["x"] > result.centre_of_mass["x"] > result.tail["x"]
+    assert result.volume_error < 1e-9
