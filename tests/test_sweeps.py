@@ -91,7 +91,8 @@ def test_the_columns_cover_every_number_and_flag_of_a_record():
 
 def test_the_columns_of_an_exact_sweep_make_no_result(monkeypatch):
     made = []
-    monkeypatch.setattr(sweeps, "Result", lambda *args: made.append(args) or runout.Result(*args))
+    made_by = sweeps.result_of  # the view of a row: a Result, or a flow's FlowResult
+    monkeypatch.setattr(sweeps, "result_of", lambda *args: made.append(args) or made_by(*args))
     swept = runout.sweep_mu(read("example2-frictional-spiral"), np.linspace(0.1, 0.9, 500), method="exact")
     assert np.isfinite(swept.column("H_over_L")).sum() == 500
     assert made == []
