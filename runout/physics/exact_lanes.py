@@ -142,12 +142,14 @@ def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_T
     ``value`` must be positive at ``low`` and not positive at ``high``. Newton steps from
     ``start`` (where it is in the bracket; the middle elsewhere), with bisection whenever a step
     would leave the bracket that every evaluation narrows, until on every lane the step is below
-    ``tolerance`` or the bracket below ``BRACKET_TOLERANCE`` (relative). A lane keeps stepping
-    while others go on: at its root Newton's step is nothing.
+    ``tolerance`` or the bracket below ``BRACKET_TOLERANCE`` (relative). A lane that has converged
+    stays where its last step put it while others go on, so that its root is the one it has alone,
+    whatever other lanes share its batch (a further step moved it in its last bits).
     """
     psi = 0.5 * (low + high)
     if start is not None:
         psi = np.where((low <= start) & (start <= high), start, psi)
+    going = np.ones(psi.shape, dtype=bool)
     for _ in range(iterations):
         value, slope = function(psi)
         positive = value > 0.0
@@ -155,8 +157,9 @@ def newton_in_bracket(function, low, high, start=None, tolerance: float = ROOT_T
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = psi - value / slope
         converged = (np.abs(newton - psi) <= tolerance * psi) | (high - low <= BRACKET_TOLERANCE * psi)
-        psi = np.where((low <= newton) & (newton <= high), newton, 0.5 * (low + high))
-        if converged.all():
+        psi = np.where(going, np.where((low <= newton) & (newton <= high), newton, 0.5 * (low + high)), psi)
+        going &= ~converged
+        if not going.any():
             break
     return psi
 

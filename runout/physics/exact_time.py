@@ -132,7 +132,17 @@ def whole_time(lanes: SpiralIntegrals, psi_end, start, end, rule):
     linear, quadratic, cubic = psi_end * a, psi_end * (3.0 - 2.0 * a - b), psi_end * (a + b - 2.0)
     psi = ((cubic * nodes + quadratic) * nodes + linear) * nodes
     slope = ((3.0 * cubic) * nodes + 2.0 * quadratic) * nodes + linear
-    return weights.T @ (slope * time_integrand(lanes, psi))
+    return weighted_sums(weights, slope * time_integrand(lanes, psi))
+
+
+def weighted_sums(weights, values):
+    """``weights.T @ values`` (nodes × quadratures, nodes × lanes), each lane summed node by node in
+    order, so that a lane's time does not depend on how many lanes share its batch (a matrix
+    product's blocking, or a sum's pairwise order over one lane, changes its last bits)."""
+    total = weights[0][:, None] * values[0]
+    for row in range(1, len(weights)):
+        total = total + weights[row][:, None] * values[row]
+    return total
 
 
 def slow(blend):
@@ -149,4 +159,4 @@ def half_time(lanes: SpiralIntegrals, length, rule):
     nodes, weights = rule
     blend = end_blend(lanes, length)
     integrand = time_integrand(lanes, length * ((1.0 - blend) * nodes + blend * nodes * nodes))
-    return length * (weights.T @ (((1.0 - blend) + 2.0 * blend * nodes) * integrand))
+    return length * weighted_sums(weights, ((1.0 - blend) + 2.0 * blend * nodes) * integrand)
