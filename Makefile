@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed-stamp
 
 $(STAMP): pyproject.toml Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,gis]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,gis,dask]'
 	touch $(STAMP)
 
 # byte-compile the package: startup matters to shell loops, even where

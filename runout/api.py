@@ -7,13 +7,14 @@ laws. A case that fails inside the engine fails alone: the others keep their res
 from __future__ import annotations
 
 import dataclasses
+import functools
+from collections import deque
 from collections.abc import Iterable, Iterator
-from itertools import islice
 
 import numpy as np
 
 from .cases import Case, CaseError, with_values
-from .columns import OK, RunColumns
+from .columns import INTERNAL, OK, RunColumns
 from .models import MODELS
 from .physics.curvature import Settings
 from .physics.history import TooManyRows as TooManyRows  # a dt too fine for a time history: for the commands
@@ -57,6 +58,14 @@ class SimulationError(Exception):
             return NotImplemented
         return (self.case, self.reason, self.internal) == (other.case, other.reason, other.internal)
 
+    @classmethod
+    def of_row(cls, case: Case, columns: RunColumns, row: int) -> SimulationError:
+        """The error of a run that failed, from its row of the columns (the same whichever process
+        computed it; its cause, the original exception, where this process has it)."""
+        failure = cls(case, columns.message[row], internal=bool(columns.failure[row] == INTERNAL))
+        failure.__cause__ = columns.error(row)
+        return failure
+
     __hash__ = Exception.__hash__
 
     def __str__(self) -> str:
@@ -73,33 +82,52 @@ def _check(method: str, errors: str) -> None:
 
 
 def simulate_iter(
-    cases: Iterable[Case], method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"
-) -> Iterator[Result | SimulationError]:
-    """:func:`simulate` as a stream: results in order, batch by batch, as they are computed."""
+    cases: Iterable[Case], method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise",
+    client=None, progress=None,
+) -> Iterator[Result | SimulationError]:  # fmt: skip
+    """:func:`simulate` as a stream: results in order, batch by batch, as they are computed.
+
+    ``progress(count)``, if given, is called as batches of ``count`` runs are done (in any order).
+    """
+    from .distributed import chunked, ordered, slots
+
     _check(method, errors)
-    settings = Settings(tolerance=tol)
-    cases = iter(cases)
-    while batch := list(islice(cases, BATCH)):
-        columns = BLOCK.solve(batch, method, settings)
-        for row, case in enumerate(batch):
+    sent = deque()  # the batches handed out whose columns have not come back
+
+    def batches():
+        for batch in chunked(cases, slots(client), BATCH):
+            sent.append(batch)
+            yield batch
+
+    for columns in ordered(functools.partial(solve_batch, method, tol), batches(), client, progress):
+        for row, case in enumerate(sent.popleft()):
             if columns.failure[row] == OK:
                 yield Result(case, columns, row, tol)
             elif errors == "raise":
-                raise SimulationError.of(case, columns.error(row))
+                raise SimulationError.of_row(case, columns, row)
             else:
-                yield SimulationError.of(case, columns.error(row))
+                yield SimulationError.of_row(case, columns, row)
 
 
-def simulate(cases, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise"):
+def solve_batch(method: str, tol: float, cases: list) -> RunColumns:
+    """The runs of a batch of cases as columns (what a worker runs)."""
+    return BLOCK.solve(cases, method, Settings(tolerance=tol))
+
+
+def simulate(
+    cases, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise", client=None
+):  # fmt: skip
     """Run-out of a :class:`Case` (a :class:`Result`) or of a list of them (a list, in lockstep).
 
     ``method``: ``curvature`` (the lecture's integrator, local tolerance ``tol``) or
     ``exact`` (the first integral). A case the engine cannot compute raises
     :class:`SimulationError`, or with ``errors="return"`` stands in its result's place.
+    ``client`` (a :class:`distributed.Client`) runs the batches on its workers, the results the
+    same and in the same order.
     """
     if isinstance(cases, Case):
         return next(simulate_iter([cases], method, tol, errors))
-    return list(simulate_iter(cases, method, tol, errors))
+    return list(simulate_iter(cases, method, tol, errors, client))
 
 
 def with_friction_coefficient(case: Case, mu: float) -> Case:
@@ -111,8 +139,9 @@ def with_friction_coefficient(case: Case, mu: float) -> Case:
 
 
 def sweep_mu(
-    case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise", progress=None
-):
+    case: Case, values, method: str = "curvature", tol: float = Settings.tolerance, errors: str = "raise",
+    progress=None, client=None,
+):  # fmt: skip
     """The case at each friction coefficient of ``values`` (any iterable of numbers), in lockstep:
     a :class:`~.sweeps.Sweep`, the sequence of its :class:`Result` objects, with ``column(key)``
     for any number or flag of the records as an array.
@@ -123,7 +152,9 @@ def sweep_mu(
     (negative, not finite) raises ``ValueError`` whatever ``errors`` says, as a case file with
     it would. By the exact first integral on a spiral or a plane, the sweep is computed as
     columns, its peaks when one is first read, and each :class:`Result` made when it is read.
-    ``progress(count)``, if given, is called as values are computed.
+    ``progress(count)``, if given, is called as values are computed. ``client`` (a
+    :class:`distributed.Client`) runs them on its workers, the results the same and in the same
+    order (an exact sweep as columns is computed here: it is faster than sending it).
     """
     from .sweeps import swept  # not for `import runout`: startup counts
 
@@ -134,7 +165,7 @@ def sweep_mu(
     swept_columns = BLOCK.sweep_friction(case, mus) if method == "exact" else None
     if swept_columns is None:
         cases = [with_friction_coefficient(case, float(mu)) for mu in mus]
-        return _sweep(case, cases, method, tol, errors, progress)
+        return _sweep(case, cases, method, tol, errors, progress, client)
     _count(progress, len(swept_columns))
     sweep = swept(case, swept_columns, tol)
     failure = sweep.first_failure()
@@ -148,29 +179,34 @@ def _count(progress, count: int) -> None:
         progress(count)
 
 
-def _sweep(template: Case, cases: list, method: str, tol: float, errors: str, progress=None):
+def _sweep(template: Case, cases: list, method: str, tol: float, errors: str, progress=None, client=None):
     """The :class:`~.sweeps.Sweep` of ``cases``, the values of ``template`` (a :class:`CaseError`
-    in place of a value the case refused); ``progress(count)`` as values are computed."""
+    in place of a value the case refused); ``progress(count)`` as values are computed; on
+    ``client``'s workers, if given."""
+    from .distributed import chunked, ordered, slots
     from .sweeps import Sweep
 
-    _count(progress, sum(isinstance(case, CaseError) for case in cases))
-
-    settings, runs = Settings(tolerance=tol), []
-    solvable = [case for case in cases if not isinstance(case, CaseError)]
-    for start in range(0, len(solvable), BATCH):
-        runs.extend(BLOCK.runs([case.problem for case in solvable[start : start + BATCH]], method, settings))
-        _count(progress, len(runs) - start)
-    runs, failures = iter(runs), {}
-    every = [case if isinstance(case, CaseError) else next(runs) for case in cases]
-    for row, (case, run) in enumerate(zip(cases, every)):
-        if isinstance(run, CaseError):
-            failures[row] = run
-        elif isinstance(run, Exception):
-            failures[row] = SimulationError.of(case, run)
+    batches = chunked(cases, slots(client), BATCH)
+    parts = list(ordered(functools.partial(sweep_batch, template, method, tol), batches, client, progress))
+    columns = RunColumns.joined(parts) if parts else RunColumns.of_runs([], [])
+    failures = {}
+    for row, case in enumerate(cases):
+        if isinstance(case, CaseError):
+            failures[row] = case
+        elif columns.failure[row] != OK:
+            failures[row] = SimulationError.of_row(case, columns, row)
             if errors == "raise":
                 raise failures[row]
-    columns = RunColumns.of_runs([template if isinstance(case, CaseError) else case for case in cases], every)
     return Sweep(columns, [None if isinstance(case, CaseError) else case for case in cases], tol, failures)
+
+
+def sweep_batch(template: Case, method: str, tol: float, items: list) -> RunColumns:
+    """The runs of a batch of a sweep's cases as columns, a value the case refused (its
+    :class:`CaseError`, the row's case ``template``) in its row (what a worker runs)."""
+    solvable = [item.problem for item in items if not isinstance(item, CaseError)]
+    runs = iter(BLOCK.runs(solvable, method, Settings(tolerance=tol)) if solvable else [])
+    every = [item if isinstance(item, CaseError) else next(runs) for item in items]
+    return RunColumns.of_runs([template if isinstance(item, CaseError) else item for item in items], every)
 
 
 class UnknownKey(CaseError):
@@ -246,13 +282,14 @@ def sweep(
     tol: float = Settings.tolerance,
     errors: str = "raise",
     progress=None,
+    client=None,
 ):
     """The case at each value of the dotted ``key``, in lockstep: a :class:`~.sweeps.Sweep` of :class:`Result`.
 
     A value the case cannot take raises its :class:`CaseError`, or with ``errors="return"``
     stands in its result's place, as a :class:`SimulationError` of the engine does. A key no
     value would do raises :class:`UnknownKey` whatever ``errors`` says. ``progress(count)``,
-    if given, is called as values are computed.
+    if given, is called as values are computed; ``client`` runs them on its workers, as for :func:`sweep_mu`.
     """
     _check(method, errors)
     from .parameters import cases_at  # not for `import runout`: startup counts
@@ -265,4 +302,4 @@ def sweep(
         if isinstance(item, CaseError) and errors == "raise":
             raise item
         cases.append(item)
-    return _sweep(case, cases, method, tol, errors, progress)
+    return _sweep(case, cases, method, tol, errors, progress, client)

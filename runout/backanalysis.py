@@ -313,18 +313,18 @@ class _Goal:
         return BackAnalysisError(f"{message} {self.target.unit}")
 
 
-def _runs(case: Case, parameter: Parameter, points, method: str, tol: float) -> list[Result]:
-    """The case at each point ``p``, in lockstep."""
+def _runs(case: Case, parameter: Parameter, points, method: str, tol: float, client=None) -> list[Result]:
+    """The case at each point ``p``, in lockstep (on ``client``'s workers, if given)."""
     cases = cases_at(case, {f"friction.{parameter.name}": parameter.value(points)})
     refused = next((item for item in cases if isinstance(item, CaseError)), None)
     if refused is not None:
         raise refused
-    return simulate(cases, method, tol)
+    return simulate(cases, method, tol, client=client)
 
 
 def back_analyse(
     case: Case, targets, parameter: str = "mu", method: str = "curvature", tol: float = Settings.tolerance,
-    errors: str = "raise",
+    errors: str = "raise", client=None,
 ) -> list:  # fmt: skip
     """The values of ``parameter`` (``mu`` or ``xi``, the other friction values held) that fit each target.
 
@@ -332,17 +332,18 @@ def back_analyse(
     the targets, several for a target that several values fit (in increasing order). A
     target that none fits raises :class:`BackAnalysisError` with the range the parameter
     reaches, or with ``errors="return"`` stands in its place. A run the engine cannot
-    compute raises :class:`~.api.SimulationError`.
+    compute raises :class:`~.api.SimulationError`. ``client`` (a :class:`distributed.Client`)
+    runs each round's batch on its workers.
     """
     _check(method, errors)
     search = Parameter.of(case, parameter)
     nodes = search.grid()
-    runs = _runs(case, search, nodes, method, tol)
+    runs = _runs(case, search, nodes, method, tol, client)
     goals = [_Goal.of(target, runs) for target in targets]
     lanes = [(goal, i, j) for goal in goals for i, j in goal.brackets()]
 
     def evaluate(points, which):
-        results = _runs(case, search, points, method, tol)
+        results = _runs(case, search, points, method, tol, client)
         return [lanes[lane][0].misfit(result) for lane, result in zip(which, results)]
 
     roots = illinois(
@@ -354,9 +355,9 @@ def back_analyse(
         np.array([goal.tolerance for goal, _, _ in lanes]),
         width=JUMP_WIDTH,
     )
-    results = _runs(case, search, roots.points, method, tol)
+    results = _runs(case, search, roots.points, method, tol, client)
     missed = [lane for lane, ((goal, _, _), result) in enumerate(zip(lanes, results)) if not goal.meets(result)]
-    ends = _runs(case, search, [*roots.low[missed], *roots.high[missed]], method, tol) if missed else []
+    ends = _runs(case, search, [*roots.low[missed], *roots.high[missed]], method, tol, client) if missed else []
     sides = _pairs(missed, ends)  # the runs either side of each bracket that missed its target
     answers = []
     for goal in goals:

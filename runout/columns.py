@@ -144,13 +144,21 @@ class RunColumns:
                 columns, rows = results[start].columns, [result.row for result in results[start:index]]
                 parts.append(columns if rows == list(range(len(columns))) else columns.take(rows))
                 start = index
+        return cls.joined(parts)
+
+    @classmethod
+    def joined(cls, parts) -> RunColumns:
+        """The rows of the columns ``parts`` one after the other, as one set of columns (each column
+        joined when first read; the runs and cases kept where every part has them)."""
         if len(parts) == 1:
             return parts[0]
         keys = set.intersection(*({*part._columns, *part._lazy} for part in parts))
         lazy = {key: _joined(parts, key) for key in keys}  # each column joined when first read
         runs = None if any(part.runs is None for part in parts) else [run for part in parts for run in part.runs]
+        cases = None if any(part.cases is None for part in parts) else [case for part in parts for case in part.cases]
         failure = np.concatenate([part.failure for part in parts])
-        return cls({}, failure, [message for part in parts for message in part.message], lazy=lazy, runs=runs)
+        messages = [message for part in parts for message in part.message]
+        return cls({}, failure, messages, lazy=lazy, runs=runs, cases=cases)
 
     def failed(self) -> np.ndarray:
         """The rows that have no run (refused, failed or internal), as far as the columns computed tell."""

@@ -3,16 +3,23 @@
 Each sample sets every uncertain key to a draw of its distribution; the samples run in
 lockstep. A draw the case cannot take (the case validator refuses it: µ < 0, ξ <= 0, a
 slope above 90°, …) is drawn again, the whole sample, so that the samples follow the
-distributions restricted to the values the case can take. Draws are quantiles of uniforms
-from ``numpy.random.default_rng(seed)``, parameter by parameter in the order of the block:
-the same seed gives the same numbers on any machine. With ``lhs=True`` the uniforms of each
-parameter form a Latin hypercube (one in each of ``samples`` equal strata, the strata paired
-at random); a sample drawn again is then an ordinary random draw.
+distributions restricted to the values the case can take. Draws are quantiles of uniforms.
+
+The samples are drawn, checked and run in chunks of :data:`CHUNK` (the last may be shorter),
+each chunk by itself, in this process or on a Dask worker: chunk ``i`` draws from the
+generator of the ``i``-th child of ``numpy.random.SeedSequence(seed).spawn(chunks + 1)``,
+parameter by parameter in the order of the block, and draws its refused samples again
+itself; so the same seed gives the same numbers on any machine, whatever runs the chunks.
+With ``lhs=True`` the uniforms of each parameter form a Latin hypercube over the whole study
+(one in each of ``samples`` equal strata, the strata paired at random by the permutations of
+the last child), each chunk drawing where in its strata its samples fall; a sample drawn
+again is then an ordinary random draw.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -20,13 +27,14 @@ from statistics import NormalDist
 
 import numpy as np
 
-from .api import _check, simulate_iter
+from .api import BATCH, SimulationError, _check, solve_batch
 from .cases import Case, CaseError
+from .cases.profiles import with_files_resolved
 from .columns import RunColumns
 from .distributions import describe
 from .parameters import cases_at
 from .physics.curvature import Settings
-from .results import Result
+from .sweeps import Sweep
 
 #: The quantities summarised, and the quantiles reported of each.
 QUANTITIES = ("L", "past_foot", "stop_x", "v_foot", "H_over_L", "v_max", "reach_x")
@@ -85,39 +93,86 @@ def wilson_interval(successes: int, trials: int, confidence: float = CONFIDENCE)
     return low, 1.0 if successes == trials else min(1.0, centre + half)
 
 
-def _uniforms(count: int, parameters: int, rng: np.random.Generator, lhs: bool) -> np.ndarray:
-    """``count × parameters`` uniforms in [0, 1), a column per parameter, drawn in that order."""
-    columns = []
-    for _ in range(parameters):
-        if lhs:
-            strata = rng.permutation(count)
-            columns.append((strata + rng.random(count)) / count)
-        else:
-            columns.append(rng.random(count))
-    return np.column_stack(columns) if columns else np.empty((count, 0))
+#: Samples drawn, checked and run together: a lockstep batch (on a worker, a task).
+CHUNK = BATCH
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What every chunk of a study needs: the case without its block, the block, the seed and the size."""
+
+    base: Case  #: the case without its ``uncertain`` block, its files named by absolute paths
+    keys: tuple[str, ...]
+    distributions: tuple
+    seed: int
+    samples: int
+    lhs: bool
+
+    @classmethod
+    def of(cls, case: Case, samples: int, seed: int, lhs: bool) -> Plan:
+        if not case.uncertain:
+            raise StudyError("the case has no uncertain block to sample (dotted case keys and their distributions)")
+        plain = {key: value for key, value in case.mapping.items() if key != "uncertain"}
+        base = with_files_resolved(dataclasses.replace(case, mapping=plain, uncertain=()))
+        keys = tuple(key for key, _ in case.uncertain)
+        return cls(base, keys, tuple(law for _, law in case.uncertain), seed, samples, lhs)
+
+    @property
+    def chunks(self) -> int:
+        return -(-self.samples // CHUNK)
+
+    def children(self) -> list[np.random.SeedSequence]:
+        """The seed sequences of the chunks, then that of the strata."""
+        return np.random.SeedSequence(self.seed).spawn(self.chunks + 1)
+
+    def parts(self) -> list[Part]:
+        """The chunks of the study, each with its seed sequence and, for a Latin hypercube, its strata."""
+        children = self.children()
+        strata = None
+        if self.lhs:  # one permutation of all the strata per parameter
+            rng = np.random.default_rng(children[-1])
+            strata = np.column_stack([rng.permutation(self.samples) for _ in self.keys])
+        return [
+            Part(range(start, min(start + CHUNK, self.samples)), children[number],
+                 None if strata is None else strata[start : start + CHUNK])
+            for number, start in enumerate(range(0, self.samples, CHUNK))
+        ]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Part:
+    """A chunk of a study: its samples (indices), its seed sequence, its strata (samples × keys) or None."""
+
+    samples: range
+    seed: np.random.SeedSequence
+    strata: np.ndarray | None
+
+    def __len__(self) -> int:
+        return len(self.samples)
 
 
 def _draws(distributions, uniforms: np.ndarray) -> np.ndarray:
     return np.column_stack([law.quantile(uniforms[:, j]) for j, law in enumerate(distributions)])
 
 
-def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
-    """The drawn values (``samples × keys``), the case of each sample, and how many draws were refused.
+def _uniforms(count: int, parameters: int, rng: np.random.Generator, strata, total: int) -> np.ndarray:
+    """``count × parameters`` uniforms in [0, 1), a column per parameter, drawn in that order; in
+    the ``strata`` (``count × parameters``) of ``total``, if given."""
+    columns = [rng.random(count) if strata is None else (strata[:, j] + rng.random(count)) / total
+               for j in range(parameters)]  # fmt: skip
+    return np.column_stack(columns) if columns else np.empty((count, 0))
 
-    A sample the case cannot take is drawn again (all its keys) until every sample is valid.
-    """
-    if not case.uncertain:
-        raise StudyError("the case has no uncertain block to sample (dotted case keys and their distributions)")
-    keys = [key for key, _ in case.uncertain]
-    distributions = [law for _, law in case.uncertain]
-    plain = {key: value for key, value in case.mapping.items() if key != "uncertain"}
-    base = dataclasses.replace(case, mapping=plain, uncertain=())
-    rng = np.random.default_rng(seed)
-    values = _draws(distributions, _uniforms(samples, len(keys), rng, lhs))
-    cases, pending, redrawn = [None] * samples, list(range(samples)), 0
+
+def sample_part(plan: Plan, part: Part):
+    """The drawn values of a chunk (its samples × keys), the case of each sample, and how many draws
+    were refused: a sample the case cannot take is drawn again (all its keys) until every one is valid."""
+    count, rng = len(part), np.random.default_rng(part.seed)
+    values = _draws(plan.distributions, _uniforms(count, len(plan.keys), rng, part.strata, plan.samples))
+    cases, pending, redrawn = [None] * count, list(range(count)), 0
     while True:
         refused = []
-        for index, item in zip(pending, cases_at(base, {key: values[pending, j] for j, key in enumerate(keys)})):
+        columns = {key: values[pending, j] for j, key in enumerate(plan.keys)}
+        for index, item in zip(pending, cases_at(plan.base, columns)):
             if isinstance(item, CaseError):
                 refused.append(index)
                 reason = item
@@ -126,13 +181,30 @@ def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
         if not refused:
             return values, cases, redrawn
         redrawn += len(refused)
-        if redrawn > MOST_REDRAWS * samples:
+        if redrawn > MOST_REDRAWS * count:
             raise StudyError(
                 f"{redrawn} draws were values the case cannot take (the last: {reason.key}:"
                 f" {reason.message}); narrow the distributions of the uncertain block"
             )
-        values[refused] = _draws(distributions, _uniforms(len(refused), len(keys), rng, lhs=False))
+        values[refused] = _draws(plan.distributions, _uniforms(len(refused), len(plan.keys), rng, None, plan.samples))
         pending = refused
+
+
+def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
+    """The drawn values (``samples × keys``), the case of each sample, and how many draws were refused."""
+    plan = Plan.of(case, samples, seed, lhs)
+    drawn = [sample_part(plan, part) for part in plan.parts()]
+    return (
+        np.concatenate([values for values, _, _ in drawn]),
+        [c for _, cases, _ in drawn for c in cases],
+        sum(redrawn for _, _, redrawn in drawn),
+    )
+
+
+def run_part(plan: Plan, method: str, tol: float, part: Part):
+    """A chunk drawn, checked and run: its values, its refused draws, its runs as columns (what a worker runs)."""
+    values, cases, redrawn = sample_part(plan, part)
+    return values, redrawn, solve_batch(method, tol, cases)
 
 
 _OUTCOME_NAMES = ("released", "reached_foot", "unbounded", "L", "H", "H_over_L", "stop_x", "stop_z", "past_foot",
@@ -151,7 +223,7 @@ def _outcomes(columns: RunColumns) -> dict[str, np.ndarray]:
 
 @dataclass(frozen=True)
 class Study:
-    """Monte Carlo run-out of a case: the drawn values and the run of each sample."""
+    """Monte Carlo run-out of a case: the drawn values and the runs of the samples as columns."""
 
     case: Case
     keys: tuple[str, ...]
@@ -159,17 +231,30 @@ class Study:
     seed: int
     lhs: bool
     redrawn: int  #: draws the case could not take, drawn again
-    results: tuple[Result, ...]
+    columns: RunColumns  #: the runs of the samples
+    tolerance: float = Settings.tolerance
+
+    @cached_property
+    def results(self) -> Sweep:
+        """The :class:`~.results.Result` of each sample, made when read (a :class:`~.sweeps.Sweep`)."""
+        return Sweep(self.columns, self.sample_case, self.tolerance)
+
+    def sample_case(self, index: int) -> Case:
+        """The case of sample ``index``: the study's case with the sample's values."""
+        if self.columns.cases is not None:  # the process that drew it has it
+            return self.columns.cases[index]
+        plan = Plan.of(self.case, self.samples, self.seed, self.lhs)
+        return cases_at(plan.base, {key: self.draws[index : index + 1, j] for j, key in enumerate(self.keys)})[0]
 
     @cached_property
     def outcomes(self) -> dict[str, np.ndarray]:
         """Per sample: the summarised quantities (``nan`` where one does not exist, ``inf`` for no end),
         and ``released``, ``reached_foot``, ``unbounded``, ``H``, ``stop_z``."""
-        return _outcomes(RunColumns.of_results(self.results))
+        return _outcomes(self.columns)
 
     @property
     def samples(self) -> int:
-        return len(self.results)
+        return len(self.columns)
 
     def statistics(self) -> dict[str, dict]:
         """For each of :data:`QUANTITIES`, its :func:`summary` over the samples where it exists."""
@@ -199,7 +284,7 @@ class Study:
             "seed": self.seed,
             "lhs": self.lhs,
             "redrawn": self.redrawn,
-            "method": self.results[0].method,
+            "method": self.columns.value("method", 0),
             "uncertain": {key: describe(law) for key, law in self.case.uncertain},
             "released_fraction": float(np.mean(self.outcomes["released"])),
             "stats": self.statistics(),
@@ -208,10 +293,10 @@ class Study:
 
     def sample_rows(self):
         """One record per sample: its number, the values drawn and what the run gives."""
-        outcomes = self.outcomes
+        outcomes, motion = self.outcomes, self.columns.column("motion")
         for index in range(self.samples):
             drawn = {key: float(value) for key, value in zip(self.keys, self.draws[index])}
-            record = {"sample": index + 1, **drawn, "motion": self.results[index].motion}
+            record = {"sample": index + 1, **drawn, "motion": motion[index]}
             for name in _OUTCOME_NAMES:
                 value = outcomes[name][index].item()
                 record[name] = None if isinstance(value, float) and math.isnan(value) else value
@@ -220,22 +305,30 @@ class Study:
 
 def monte_carlo(
     case: Case, samples: int = 1000, seed: int = 0, lhs: bool = False, method: str = "curvature",
-    tol: float = Settings.tolerance, progress=None,
+    tol: float = Settings.tolerance, progress=None, client=None,
 ) -> Study:  # fmt: skip
     """Run-out of ``samples`` draws of the case's ``uncertain`` block, in lockstep: a :class:`Study`.
 
-    ``progress(count)``, if given, is called as batches of runs finish. Raises
-    :class:`StudyError` if the case has no uncertain block or the case refuses most draws,
-    and :class:`~.api.SimulationError` for a sample the engine cannot compute.
+    ``progress(count)``, if given, is called as chunks of runs finish. ``client`` (a
+    :class:`distributed.Client`) draws and runs the chunks on its workers: the study is the same
+    to the last bit. Raises :class:`StudyError` if the case has no uncertain block or the case
+    refuses most draws, and :class:`~.api.SimulationError` for a sample the engine cannot compute.
     """
+    from .distributed import ordered
+
     _check(method, "raise")
     if samples < 1:
         raise ValueError(f"samples must be at least 1, got {samples}")
-    draws, cases, redrawn = sample_cases(case, samples, seed, lhs)
-    results = []
-    for result in simulate_iter(cases, method, tol):
-        results.append(result)
-        if progress is not None:
-            progress(1)
-    keys = tuple(key for key, _ in case.uncertain)
-    return Study(case, keys, draws, seed, lhs, redrawn, tuple(results))
+    plan = Plan.of(case, samples, seed, lhs)
+    draws, redrawn, parts = [], 0, []
+    for values, refused, columns in ordered(functools.partial(run_part, plan, method, tol), plan.parts(), client,
+                                            progress):  # fmt: skip
+        failed = np.flatnonzero(columns.failed())
+        if failed.size:
+            row = int(failed[0])
+            failing = cases_at(plan.base, {key: values[row : row + 1, j] for j, key in enumerate(plan.keys)})[0]
+            raise SimulationError.of_row(failing, columns, row)
+        draws.append(values)
+        redrawn += refused
+        parts.append(columns)
+    return Study(case, plan.keys, np.concatenate(draws), seed, lhs, redrawn, RunColumns.joined(parts), tol)

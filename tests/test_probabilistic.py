@@ -17,7 +17,7 @@ from scipy import stats
 import runout
 from runout.cli import main
 from runout.distributions import LogNormal, Normal, Triangular, Uniform
-from runout.probabilistic import QUANTILES, StudyError, monte_carlo, quantile, sample_cases, wilson_interval
+from runout.probabilistic import CHUNK, QUANTILES, StudyError, monte_carlo, quantile, sample_cases, wilson_interval
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 SPIRAL = {
@@ -150,12 +150,31 @@ def test_the_same_seed_gives_the_same_numbers():
     other, _, _ = sample_cases(case, 5, seed=2009)
     assert np.array_equal(first, again)
     assert not np.any(first == other)
-    # the draws are quantiles of the seed's uniforms, the block's keys in order, 5 each
-    uniforms = np.random.default_rng(2008).random(10)
-    assert uniforms[0] == 0.8951575103386775  # PCG64's stream is integer arithmetic: the same on any machine
+    # the draws are quantiles of the uniforms of the first chunk's child of the seed, the block's keys in order
+    uniforms = np.random.default_rng(np.random.SeedSequence(2008).spawn(2)[0]).random(10)
+    assert uniforms[0] == 0.7226148381937393  # PCG64's stream is integer arithmetic: the same on any machine
     mu = stats.norm(0.3, 0.03).ppf(uniforms[:5])
     slope = stats.triang(0.5, loc=40, scale=10).ppf(uniforms[5:])
     assert_allclose(first, np.column_stack([mu, slope]), rtol=1e-14)
+
+
+def test_each_chunk_of_samples_draws_from_its_own_child_of_the_seed():
+    """Chunk i of CHUNK samples draws from the i-th of SeedSequence(seed).spawn(chunks + 1), whatever
+    the other chunks are: the first CHUNK samples of a larger study are those of a study of CHUNK."""
+    case = with_uncertain({"friction.mu": {"dist": "uniform", "low": 0.2, "high": 0.4}})
+    draws, _, _ = sample_cases(case, CHUNK + 7, seed=5)
+    children = np.random.SeedSequence(5).spawn(3)
+    for number, part in enumerate((draws[:CHUNK, 0], draws[CHUNK:, 0])):
+        expected = 0.2 + 0.2 * np.random.default_rng(children[number]).random(part.size)
+        assert_allclose(part, expected, rtol=1e-15)
+    assert np.array_equal(sample_cases(case, CHUNK, seed=5)[0][:, 0], draws[:CHUNK, 0])
+
+
+def test_a_latin_hypercube_over_several_chunks_has_one_draw_in_each_stratum():
+    samples = 2 * CHUNK + 100
+    draws, _, _ = sample_cases(with_uncertain({"friction.mu": {"dist": "uniform", "low": 0.0, "high": 1.0}}),
+                               samples, seed=8, lhs=True)  # fmt: skip
+    assert sorted(np.floor(draws[:, 0] * samples).astype(int)) == list(range(samples))
 
 
 def test_a_draw_the_case_cannot_take_is_drawn_again():

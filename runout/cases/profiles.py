@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from functools import lru_cache
 from pathlib import Path
@@ -98,6 +99,25 @@ def beside(source: str, spec: dict, key: str, where: str) -> Path:
         raise Invalid(f"{where}.{key}", f"must be a file name, got {show(spec[key])}")
     base = Path(source).parent if source not in ("<stdin>", "<dict>") else Path.cwd()
     return base / spec[key]
+
+
+#: The keys of the track kinds that name a file beside the case file.
+FILE_KEYS = {"profile": ("csv",), "dem": ("raster", "path")}
+
+
+def with_files_resolved(case):
+    """The case with the files its document names (a profile's ``csv``, a dem's ``raster`` and
+    ``path``) given by absolute paths: read again from its document (a Monte Carlo sample, a sweep's
+    value), it reads the same files in any working folder, a worker's too."""
+    track = (case.mapping or {}).get("track")
+    if not isinstance(track, dict):
+        return case
+    resolved = dict(track)
+    for kind, spec in track.items():
+        names = [key for key in FILE_KEYS.get(kind, ()) if isinstance(spec, dict) and isinstance(spec.get(key), str)]
+        for key in names:
+            resolved[kind] = {**resolved[kind], key: str(beside(case.source, spec, key, f"track.{kind}").resolve())}
+    return dataclasses.replace(case, mapping={**case.mapping, "track": resolved})
 
 
 @lru_cache(maxsize=16)

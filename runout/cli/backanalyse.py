@@ -13,6 +13,7 @@ from .inputs import Errors, valid_cases, where
 from .output import Writer, output_options, print_table, resolve_format, say
 from .simulate import method_options
 from .sweep import numbers
+from .workers import worker_options
 
 #: Each target option and the kind of observation it gives.
 TARGET_OPTIONS = {
@@ -85,9 +86,10 @@ def note_several(case, fits) -> None:
 )
 @output_options
 @method_options
+@worker_options
 @click.pass_obj
 def back_analyse_command(
-    options, case, stop_x, past_foot, runout_length, travel_angle_deg, solve, output_format, method, tol
+    options, case, stop_x, past_foot, runout_length, travel_angle_deg, solve, output_format, method, tol, client
 ):
     """The friction coefficient µ (or Voellmy's ξ) that makes the block of CASE stop where it was mapped.
 
@@ -107,7 +109,7 @@ def back_analyse_command(
     errors = Errors()
     for item in valid_cases([case], errors.report):
         try:
-            answers = back_analyse(item, wanted, solve, method, tol, errors="return")
+            answers = back_analyse(item, wanted, solve, method, tol, errors="return", client=client())
         except SimulationError as error:
             errors.report(error)
             continue

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .inputs import where
 from .output import say
 
@@ -12,10 +14,12 @@ from .output import say
 def _beyond_survey(result) -> tuple[float, float] | None:
     """How far [m] the stop lies beyond the surveyed ground, and the end it passed (x [m]); None
     if it lies on it (or the track is no survey)."""
-    run, ground = result.run, getattr(result.case.problem.track, "ground", None)
-    if not getattr(run, "ran_past_profile", False) or run.stop is None or getattr(ground, "x", None) is None:
+    if not result.ran_past_profile or result.stop is None:
         return None
-    first, last, x = float(ground.x[0]), float(ground.x[-1]), float(run.stop[0])
+    ground = getattr(result.case.problem.track, "ground", None)
+    if getattr(ground, "x", None) is None:
+        return None
+    first, last, x = float(ground.x[0]), float(ground.x[-1]), float(result.stop[0])
     if x > last:
         return x - last, last
     return (first - x, first) if x < first else None
@@ -35,10 +39,10 @@ def notes(result) -> list[str]:
             f"warning: the block stops {_length(distance)} beyond the end of the survey (x = {end:g} m), on the"
             " level ground taken to go on there (ran_past_profile): the survey says nothing of that ground"
         )
-    if result.run.peak_amplification == math.inf:
+    if result.peak_amplification == math.inf:
         lines.append(
             "note: N/(W cos β) max is ∞ (null in JSON): the block presses on the ground where it is vertical"
-            f" (cos β = 0); the peak N/W is {result.run.peak_N_over_W:.4g}"
+            f" (cos β = 0); the peak N/W is {result.peak_N_over_W:.4g}"
         )
     return lines
 
@@ -53,7 +57,8 @@ def say_notes(result, context: str = "") -> None:
 
 def say_study_notes(study) -> None:
     """The samples of a Monte Carlo study that stop beyond the survey, counted in one warning."""
-    beyond = [found for found in map(_beyond_survey, study.results) if found is not None]
+    past = np.flatnonzero(study.columns.column("ran_past_profile")).tolist()  # only their cases are looked at
+    beyond = [found for found in (_beyond_survey(study.results[row]) for row in past) if found is not None]
     if beyond:
         farthest, end = max(beyond)
         say(

@@ -17,6 +17,7 @@ from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 from .sweep import even, numbers
+from .workers import worker_options
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
 COLUMNS = [
@@ -79,12 +80,12 @@ def _reason(error: CaseError | SimulationError) -> str:
     return f"{error.key}: {error.message}" if error.key else error.message
 
 
-def _rows(item, param, values, method, tol, debug, errors, advance):
+def _rows(item, param, values, method, tol, debug, errors, advance, client=None):
     """The row of each value, in order; a value the case cannot take, or the engine cannot
     compute, is a row that says so and one error line naming the value. A key no value
     would do is a usage error."""
     try:
-        outcomes = library_sweep(item, param, values, method, tol, "return", progress=advance)
+        outcomes = library_sweep(item, param, values, method, tol, "return", progress=advance, client=client)
     except UnknownKey as error:
         raise click.BadParameter(_reason(error), param_hint="--param") from None
     for value, outcome in zip(map(float, values), outcomes):
@@ -109,8 +110,9 @@ def _rows(item, param, values, method, tol, debug, errors, advance):
 @wide_option
 @method_options
 @plot_option
+@worker_options
 @click.pass_obj
-def sweep(options, case, param, values, low, high, steps, output_format, wide, method, tol, plot_path):
+def sweep(options, case, param, values, low, high, steps, output_format, wide, method, tol, plot_path, client):
     """H/L, L, H and v_foot against any numeric key PARAM of the case in CASE.
 
     Each value replaces the key in the case document, which is checked again as a file
@@ -127,7 +129,7 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     for item in valid_cases([case], errors.report):
         rows = []
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
-            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance):
+            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance, client()):
                 rows.append(row)
                 writer.write(row)
         if plot_path:

@@ -15,6 +15,7 @@ from .notes import say_study_notes
 from .output import Writer, output_options, print_table, progress, resolve_format
 from .output import _csv_cell as csv_cell
 from .simulate import method_options
+from .workers import worker_options
 
 UNITS = {"L": "m", "past_foot": "m", "stop_x": "m", "v_foot": "m/s", "H_over_L": "-", "v_max": "m/s", "reach_x": "m"}
 STAT_COLUMNS = [("quantity", "quantity", None), ("unit", "unit", None)]
@@ -104,8 +105,11 @@ def write_samples(path: Path, study) -> None:
 @plot_option
 @output_options
 @method_options
+@worker_options
 @click.pass_obj
-def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_path, output_format, method, tol):
+def probabilistic(
+    options, case, samples, seed, lhs, beyond, samples_path, plot_path, output_format, method, tol, client
+):  # fmt: skip
     """Monte Carlo run-out of CASE over its uncertain block (dotted case keys and their distributions).
 
     Prints mean, sd and quantiles of L, past_foot, stop_x, v_foot, H/L and v_max (each over
@@ -122,7 +126,7 @@ def probabilistic(options, case, samples, seed, lhs, beyond, samples_path, plot_
     for item in valid_cases([case], errors.report):
         try:
             with progress(f"sampling {item.name}", total=samples) as advance:
-                study = monte_carlo(item, samples, seed, lhs, method, tol, progress=advance)
+                study = monte_carlo(item, samples, seed, lhs, method, tol, progress=advance, client=client())
         except StudyError as error:
             errors.report(f"{where(item)}: {error}")
             continue

@@ -12,6 +12,7 @@ from .files import OutputFile, check_plot_path, draw_histories, plot_option, wri
 from .inputs import Errors, numbered_cases
 from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
+from .workers import worker_options
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
 COLUMNS = [
@@ -108,8 +109,9 @@ def regime_path(record: dict) -> str:
     type=click.FloatRange(min=0.0, min_open=True),
     help="Series, plots and GeoJSON every DT seconds [default: every step]; at most 1,000,000 rows a case.",
 )
+@worker_options
 @click.pass_obj
-def simulate(options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, dt):
+def simulate(options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, dt, client):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
     Each file may hold several cases separated by '---'. Invalid cases are reported on
@@ -130,9 +132,8 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
     failures = "raise" if options["debug"] else "return"
     drawn = []
     with progress("simulating", total=len(numbered)) as advance:
-        results = simulate_iter((case for _, case in numbered), method, tol, failures)
+        results = simulate_iter([case for _, case in numbered], method, tol, failures, client(), advance)
         for (number, _), item in zip(numbered, results):
-            advance()
             if isinstance(item, SimulationError):
                 errors.report(item)
                 continue

@@ -15,6 +15,7 @@ from .inputs import Errors, numbered_cases
 from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
+from .workers import worker_options
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
 COLUMNS = [
@@ -113,8 +114,9 @@ def friction_values(options: dict) -> tuple[np.ndarray, list[float] | None]:
 @wide_option
 @method_options
 @plot_option
+@worker_options
 @click.pass_obj
-def sweep_mu(options, case, output_format, wide, method, tol, plot_path, **friction):
+def sweep_mu(options, case, output_format, wide, method, tol, plot_path, client, **friction):
     """H/L, L, H, v_foot and peak amplification against µ for the case in CASE.
 
     The lecture's Figure 6-1: H/L ≈ µ (Heim) at low friction, growing faster than µ at high
@@ -134,7 +136,7 @@ def sweep_mu(options, case, output_format, wide, method, tol, plot_path, **frict
     failures = "raise" if options["debug"] else "return"
     figures = []
     for number, item in numbered:
-        rows = _sweep(item, values, angles, method, tol, failures, errors)
+        rows = _sweep(item, values, angles, method, tol, failures, errors, client())
         for row in rows:
             writer.write(row)
         if plot_path:
@@ -147,11 +149,11 @@ def sweep_mu(options, case, output_format, wide, method, tol, plot_path, **frict
     raise SystemExit(errors.exit_status)
 
 
-def _sweep(case, values, angles, method: str, tol: float, failures: str, errors) -> list[dict]:
+def _sweep(case, values, angles, method: str, tol: float, failures: str, errors, client=None) -> list[dict]:
     """The rows of one case, one per friction value; a value that fails is reported with it."""
     rows = []
     with progress(f"sweeping {case.name}", total=len(values)) as advance:
-        results = sweep_mu_runs(case, values, method, tol, failures, progress=advance)
+        results = sweep_mu_runs(case, values, method, tol, failures, progress=advance, client=client)
         for index, result in enumerate(results):
             if isinstance(result, SimulationError):
                 errors.report(result, f"µ = {values[index]:g}")

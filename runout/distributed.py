@@ -1,0 +1,145 @@
+"""The runs of one call in chunks: in this process, or on the workers of a Dask cluster.
+
+A chunk is a batch the model solves in lockstep (a list of cases, the samples of a Monte
+Carlo chunk); :func:`ordered` gives each chunk's result in the order of the chunks, each as
+soon as it and those before it are done, whatever ran it. Dask (``dask.distributed``, the
+``dask`` extra) schedules the chunks, retries the chunk of a worker that died and moves the
+data; this module only hands it the chunks and reads the results back in order. Nothing here
+imports Dask until a client is asked for: a call without one runs as it always did.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Callable, Iterable, Iterator
+from itertools import islice
+
+INSTALL_HINT = "pip install 'runout[dask]'"
+#: Seconds to wait for a scheduler before giving up on it.
+CONNECT_TIMEOUT = 5.0
+#: Chunks in flight (running, queued, or done and waiting for those before them) per worker thread.
+IN_FLIGHT = 2
+
+#: Dask's configuration of the local workers (and what docs/cluster.md advises for a cluster's).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+class DaskUnavailable(ImportError):
+    """Workers were asked for, and ``dask.distributed`` is not installed."""
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No scheduler answered at the address given (or the address is none)."""
+
+
+def require_dask():
+    """The ``distributed`` module, or :class:`DaskUnavailable` saying how to install it."""
+    try:
+        import distributed
+    except ImportError:
+        raise DaskUnavailable(f"running on workers needs Dask (dask.distributed): {INSTALL_HINT}") from None
+    return distributed
+
+
+def connect(address: str, timeout: float = CONNECT_TIMEOUT):
+    """A :class:`distributed.Client` of the scheduler at ``address`` (``tcp://host:port``, or ``host:port``)."""
+    distributed = require_dask()
+    from distributed.comm import parse_address
+    from distributed.comm.registry import backends
+
+    scheme, location = parse_address(address.strip()) if address.strip() else ("", "")
+    if scheme not in backends or ":" not in location:
+        raise SchedulerUnreachable(
+            f"{address!r} is not a scheduler address: give SCHEME://HOST:PORT (tcp://10.0.0.5:8786) or HOST:PORT"
+        )
+    try:
+        return distributed.Client(address.strip(), timeout=timeout)
+    except (OSError, ValueError, TimeoutError) as error:
+        raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})") from None
+
+
+@contextlib.contextmanager
+def local_client(workers: int):
+    """A client of a :class:`distributed.LocalCluster` of ``workers`` processes of one thread each,
+    closed (its processes ended) when the block ends, however it ends.
+
+    The workers' statistical profiler is off (:data:`WORKER_CONFIG`): sampling the stack of a
+    run every 10 ms took a third more time than the run.
+    """
+    distributed = require_dask()
+    import dask
+
+    with dask.config.set(WORKER_CONFIG):
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        )
+    try:
+        with distributed.Client(cluster) as client:
+            yield client
+    finally:
+        cluster.close()
+
+
+def slots(client) -> int:
+    """The chunks ``client`` runs at once (its workers' threads); 1 in this process (no client)."""
+    return 1 if client is None else max(1, sum(client.nthreads().values()))
+
+
+def chunked(items: Iterable, workers: int, most: int) -> Iterator[list]:
+    """``items`` as lists of ``most`` at most, made smaller where there are fewer than ``most`` a
+    worker, so that each of ``workers`` gets a share (about the same: the last may be shorter)."""
+    items = iter(items)
+    head = list(islice(items, most * workers))
+    size = most if len(head) == most * workers else max(1, -(-len(head) // workers))
+    yield from (head[start : start + size] for start in range(0, len(head), size))
+    while block := list(islice(items, most)):
+        yield block
+
+
+def ordered(function: Callable, chunks: Iterable, client=None, progress=None) -> Iterator:
+    """``function(chunk)`` of each chunk, in the order of ``chunks``, each as soon as it and the
+    ones before it are done; with ``client`` (a :class:`distributed.Client`), on its workers.
+
+    ``function`` must pickle (a module's function, or a :func:`functools.partial` of one);
+    ``progress(len(chunk))``, if given, is called as each chunk is done, in whatever order.
+    A chunk's exception is raised in its place, after the results of the chunks before it;
+    the chunks not yet done are then cancelled, as they are when the caller stops early.
+    """
+    if client is None:
+        for chunk in chunks:
+            result = function(chunk)
+            if progress is not None:
+                progress(len(chunk))
+            yield result
+        return
+    yield from _on_workers(function, iter(chunks), client, progress)
+
+
+def _on_workers(function: Callable, chunks: Iterator, client, progress) -> Iterator:
+    from distributed import as_completed
+
+    limit = IN_FLIGHT * slots(client)
+    running, done, completed = {}, {}, as_completed()  # future → (number, size); number → future
+    submitted = returned = 0
+    try:
+        while True:
+            while len(running) + len(done) < limit and (chunk := next(chunks, None)) is not None:
+                future = client.submit(function, chunk, pure=False)
+                running[future], submitted = (submitted, len(chunk)), submitted + 1
+                completed.add(future)
+            while returned in done:
+                yield done.pop(returned).result()  # the chunk's exception, if it raised one
+                returned += 1
+            if not running:
+                if not done:
+                    return
+                continue
+            future = next(completed)
+            number, size = running.pop(future)
+            done[number] = future
+            if progress is not None:
+                progress(size)
+    finally:
+        if running or done:
+            client.cancel(list(running) + list(done.values()))

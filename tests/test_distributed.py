@@ -1,0 +1,185 @@
+"""Many runs on many machines (SPEC §5): the same results, in the same order, whatever runs them.
+
+One local Dask cluster of two worker processes serves the module (``--dask`` and ``client=``);
+``--workers 2`` starts its own, as a user's call does. The workers work in another folder than
+the test, so that a path a case names relative to its file must have been resolved before the
+case was shipped.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import runout
+from runout.cli import main
+from runout.distributed import chunked
+
+distributed = pytest.importorskip("distributed")
+
+CASES = Path(__file__).resolve().parent.parent / "cases"
+SPIRAL = str(CASES / "example2-frictional-spiral.yaml")
+PROFILE = [[0, 120], [80, 60], [200, 15], [320, 0], [420, 5], [600, 30]]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A scheduler and two worker processes of one thread each, working in a folder of their own."""
+    folder = tmp_path_factory.mktemp("workers")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as local, distributed.Client(local) as client:  # fmt: skip
+        client.run(os.chdir, str(folder))
+        yield client
+
+
+def invoke(*args, env=None):
+    return CliRunner().invoke(main, [str(arg) for arg in args], env=env)
+
+
+def profile_cases(count: int, bad: int) -> str:
+    """``count`` profile cases (µ and the release varied) with an invalid one before case ``bad``."""
+    documents = []
+    for index in range(count):
+        if index == bad:
+            documents.append("name: bad\ntrack: {profile: {points: [[0, 10], [5, 0]]}}\nfriction: {mu: -1}\n")
+        mu, release = 0.15 + 0.3 * (index % 17) / 16, 5.0 + (index % 7) * 4.0
+        documents.append(
+            f"name: case {index}\ntrack: {{profile: {{points: {PROFILE}}}}}\nrelease: {{x: {release}}}\n"
+            f"friction: {{mu: {mu:.4f}}}\n"
+        )
+    return "---\n".join(documents)
+
+
+def test_simulate_gives_the_same_rows_and_the_same_error_on_one_or_two_workers_or_a_cluster(tmp_path, cluster):
+    path = tmp_path / "many.yaml"
+    path.write_text(profile_cases(300, bad=150))
+    runs = {
+        "one": invoke("simulate", path, "--format", "jsonl", "--workers", 1),
+        "two": invoke("simulate", path, "--format", "jsonl", "--workers", 2),
+        "cluster": invoke("simulate", path, "--format", "jsonl", "--dask", cluster.scheduler.address),
+    }
+    for run in runs.values():
+        assert run.exit_code == 1, run.output
+        assert (
+            run.stderr == f"error: {path}: document 151: friction.mu: -1 is out of range: a friction coefficient >= 0\n"
+        )
+    rows = [json.loads(line) for line in runs["one"].stdout.splitlines()]
+    assert [row["name"] for row in rows] == [f"case {index}" for index in range(300)]
+    assert runs["two"].stdout == runs["one"].stdout
+    assert runs["cluster"].stdout == runs["one"].stdout
+    assert len({row["stop"]["x"] for row in rows}) > 50  # the cases differ
+
+
+def test_a_case_the_engine_refuses_is_the_same_error_from_a_worker(cluster):
+    """Voellmy's law on a spiral has no exact method: that case's error comes back in its place."""
+    cases = runout.read_cases(SPIRAL) * 5
+    cases[2:3] = runout.read_cases(str(CASES / "voellmy-rock-avalanche.yaml"))
+    here = runout.simulate(cases, method="exact", errors="return")
+    there = runout.simulate(cases, method="exact", errors="return", client=cluster)
+    assert [type(item).__name__ for item in there] == ["Result"] * 2 + ["SimulationError"] + ["Result"] * 2
+    assert there == here
+    assert str(there[2]) == str(here[2]) and "--method exact" in str(there[2])
+
+
+def test_probabilistic_gives_the_same_json_on_one_or_two_workers_or_a_cluster(tmp_path, cluster, monkeypatch):
+    """4,000 samples: four chunks, run in this process, by two local workers, or by the cluster,
+    whose workers work in another folder: the profile's CSV file, named relative to the case file,
+    is read there by every sample (its case is built again from its document)."""
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "ground.csv").write_text("x,z\n" + "\n".join(f"{x},{z}" for x, z in PROFILE) + "\n")
+    (folder / "valley.yaml").write_text(
+        "name: valley\ntrack: {profile: {csv: ground.csv}}\nrelease: {x: 10.0}\nfriction: {mu: 0.3}\n"
+        "uncertain:\n  friction.mu: {dist: normal, mean: 0.3, sd: 0.04}\n"
+        "  release.x: {dist: uniform, low: 5, high: 30}\n"
+    )
+    monkeypatch.chdir(tmp_path)
+    common = ("probabilistic", "study/valley.yaml", "--samples", 4000, "--seed", 7, "--beyond", 350, "--format", "json")
+    one = invoke(*common, "--workers", 1)
+    two = invoke(*common, "--workers", 2)
+    on_cluster = invoke(*common, env={"RUNOUT_DASK": cluster.scheduler.address})
+    assert one.exit_code == 0, one.output
+    record = json.loads(one.stdout)[0]
+    assert (record["samples"], record["stats"]["L"]["count"]) == (4000, 4000)
+    assert two.stdout == one.stdout
+    assert on_cluster.exit_code == 0, on_cluster.output
+    assert on_cluster.stdout == one.stdout
+
+
+def test_a_study_on_workers_is_the_study_here(cluster):
+    case = runout.case_from_dict({
+        "track": {"profile": {"points": PROFILE}}, "release": {"x": 10.0}, "friction": {"mu": 0.3},
+        "uncertain": {"friction.mu": {"dist": "uniform", "low": 0.2, "high": 0.4}},
+    })  # fmt: skip
+    here = runout.monte_carlo(case, 1500, seed=3, lhs=True)
+    there = runout.monte_carlo(case, 1500, seed=3, lhs=True, client=cluster)
+    assert there.values([300.0]) == here.values([300.0])
+    assert (there.draws == here.draws).all()
+    assert there.results[1400].case == here.results[1400].case  # built again from its draws where it is read
+    assert there.results[1400].to_dict() == here.results[1400].to_dict()
+
+
+def test_a_sweep_on_workers_is_the_sweep_here(cluster):
+    (case,) = runout.read_cases(str(CASES / "voellmy-rock-avalanche.yaml"))
+    values = [100.0, -5.0, 500.0, 2000.0]  # -5: a value the case refuses, in its row
+    here = runout.sweep(case, "friction.xi", values, errors="return")
+    there = runout.sweep(case, "friction.xi", values, errors="return", client=cluster)
+    assert there == here
+    assert isinstance(there[1], runout.CaseError)
+    mus = [0.1 * step for step in range(1, 9)]
+    assert runout.sweep_mu(case, mus, client=cluster) == runout.sweep_mu(case, mus)
+
+
+def test_chunks_share_the_cases_out_among_the_workers():
+    assert [len(chunk) for chunk in chunked(range(300), 2, 1024)] == [150, 150]
+    assert [len(chunk) for chunk in chunked(range(5), 4, 1024)] == [2, 2, 1]
+    assert [len(chunk) for chunk in chunked(range(2500), 1, 1024)] == [1024, 1024, 452]
+    assert [len(chunk) for chunk in chunked(range(4200), 2, 1024)] == [1024] * 4 + [104]
+    assert list(chunked([], 2, 1024)) == []
+
+
+def test_without_the_options_no_dask_is_imported():
+    code = (
+        "import json, sys; from click.testing import CliRunner; from runout.cli import main;"
+        f"result = CliRunner().invoke(main, ['simulate', {SPIRAL!r}, '--format', 'json']);"
+        "print(json.dumps([result.exit_code, sorted(m for m in ('dask', 'distributed') if m in sys.modules)]))"
+    )
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert json.loads(output) == [0, []]
+
+
+def test_without_dask_the_options_say_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed raises ImportError
+    for option in (["--workers", "2"], ["--dask", "tcp://127.0.0.1:8786"]):
+        result = invoke("simulate", SPIRAL, *option)
+        assert result.exit_code == 2
+        named = "--workers 2" if option[0] == "--workers" else "--dask"
+        hint = "running on workers needs Dask (dask.distributed): pip install 'runout[dask]'"
+        assert result.stderr.splitlines() == [f"Error: {named}: {hint}"]
+
+
+def test_an_unreachable_scheduler_is_a_usage_error_within_seconds():
+    start = time.perf_counter()
+    result = invoke("probabilistic", str(CASES / "uncertain-spiral.yaml"), "--dask", "tcp://127.0.0.1:9")
+    assert time.perf_counter() - start < 15.0
+    assert result.exit_code == 2
+    assert result.stderr.startswith("Error: --dask: no Dask scheduler answered at tcp://127.0.0.1:9 within 5 s")
+    for address in ("http://example.org", "no port"):
+        result = invoke("simulate", SPIRAL, "--dask", address)
+        assert result.exit_code == 2
+        assert "is not a scheduler address" in result.stderr
+
+
+def test_workers_and_dask_together_are_refused():
+    result = invoke("simulate", SPIRAL, "--workers", 2, "--dask", "tcp://x:1")
+    assert result.exit_code == 2 and "give --workers or --dask, not both" in result.stderr
+    result = invoke("simulate", SPIRAL, "--workers", 0)
+    assert result.exit_code == 2 and "--workers" in result.stderr
