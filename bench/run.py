@@ -121,6 +121,7 @@ def main():
     exact_sweep_benchmark()
     exact_lanes_benchmark()
     batch_benchmark()
+    workers_benchmark()
 
 
 def lockstep_against_scipy(lockstep_run, problems, rounds=3):
@@ -453,6 +454,40 @@ def batch_benchmark(count=10_000):
     print(f"python -c 'import numpy, yaml, click': {baseline * 1e3:6.1f} ms")
     ratio = one / baseline
     print(f"runout simulate example2 --format jsonl: {one * 1e3:6.1f} ms  ratio {ratio:.2f} (target: at most 1.5)")
+
+
+def workers_benchmark(samples=4000, rounds=3):
+    """issue 22: a 4,000-sample profile study, `runout probabilistic` in one process against two
+    (and four, where the machine has the cores) local Dask workers, interleaved; and the size of a
+    chunk's result as it travels (pickled columns)."""
+    import pickle
+
+    from runout.probabilistic import CHUNK, Plan, run_part
+
+    runout_command = str(Path(sys.executable).with_name("runout"))
+    counts = [1, 2] + ([4] if (os.cpu_count() or 1) >= 4 else [])
+    with tempfile.TemporaryDirectory() as folder:
+        path, ground = Path(folder, "valley.yaml"), CASES / "profile-counter-slope.csv"
+        path.write_text(
+            f"name: valley with uncertain friction\ntrack: {{profile: {{csv: {ground}}}}}\n"
+            "release: {x: 50.0}\nfriction: {mu: 0.3}\nuncertain:\n  friction.mu: {dist: normal, mean: 0.3, sd: 0.03}\n"
+        )
+        arguments = [runout_command, "probabilistic", str(path), "--samples", str(samples), "--format", "json"]
+        times = {count: [] for count in counts}
+        for _ in range(rounds):  # interleaved, so that all see the same machine
+            for count in counts:
+                times[count].append(command_seconds([*arguments, "--workers", str(count)], repeats=1))
+        plan = Plan.of(runout.read_cases(str(path))[0], CHUNK, 1, False)
+        _, _, columns = run_part(plan, "curvature", runout.api.DEFAULT_TOL, plan.parts()[0])
+    print(f"\nrunout probabilistic, {samples} samples on the 2.4 km valley profile, wall time (median of {rounds},"
+          f" interleaved; {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f})")  # fmt: skip
+    one = statistics.median(times[1])
+    for count in counts:
+        median = statistics.median(times[count])
+        print(f"--workers {count}: {median:6.2f} s, {one / median:4.2f}x one process (target for 2: at least 1.4x)")
+    print(
+        f"a chunk's result pickled: {len(pickle.dumps(columns)) / len(columns):.0f} bytes a run ({len(columns)} runs)"
+    )
 
 
 if __name__ == "__main__":

@@ -33,12 +33,13 @@ def feature_collection(result, dt: float | None = None) -> dict:
     map_path = result.case.map_path
     if map_path is None:
         raise ValueError(f"{result.case.name}: not a dem case: it has no map coordinates")
-    features = [_path_feature(result)]
+    features, run = [_path_feature(result)], result.run
     if result.released:
         rows = ROWS if dt is None and math.isfinite(result.t_stop) else None  # unbounded: every step
-        _, history = result.time_history(dt, rows)
+        stepped, history = result.time_history(dt, rows)
         features += _motion_features(result, history)
-    features += _point_features(result)
+        run = stepped if run is None else run  # computed by a worker: the turns of the run stepped here
+    features += _point_features(result, run)
     return {
         "type": "FeatureCollection",
         "name": result.case.name,
@@ -115,8 +116,8 @@ def _motion_features(result, history) -> list[dict]:
     return features
 
 
-def _point_features(result) -> list[dict]:
-    """Release, foot, each take-off and landing, each turn, and the stop (none if unbounded)."""
+def _point_features(result, model_run) -> list[dict]:
+    """Release, foot, each take-off and landing, each turn (of ``model_run``), and the stop (none if unbounded)."""
     run = result
     features = [_point(result, *run.release, "release", v=result.case.problem.release_speed)]
     if run.released:
@@ -127,7 +128,7 @@ def _point_features(result) -> list[dict]:
                                t=takeoff["t"]))  # fmt: skip
         features.append(_point(result, landing["x"], landing["z"], "landing", flight=number, v=landing["v_in"],
                                v_normal=landing["v_normal"], v_out=landing["v_out"], t=landing["t"]))  # fmt: skip
-    for number, (x, z) in enumerate(getattr(result.run, "turns", ()), start=1):
+    for number, (x, z) in enumerate(getattr(model_run, "turns", ()), start=1):
         features.append(_point(result, x, z, "turn", reversal=number))
     if run.stop is not None:
         record = result.values()
