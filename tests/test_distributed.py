@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -136,6 +137,39 @@ def test_a_sweep_on_workers_is_the_sweep_here(cluster):
     assert isinstance(there[1], runout.CaseError)
     mus = [0.1 * step for step in range(1, 9)]
     assert runout.sweep_mu(case, mus, client=cluster) == runout.sweep_mu(case, mus)
+
+
+def varied_cases(count: int) -> list:
+    """Spirals, circles and planes at random, every µ regime, some released with a speed."""
+    rng, cases = np.random.default_rng(22), []
+    for index in range(count):
+        kind, mu = ("spiral", "circle", "plane")[index % 3], float(rng.uniform(0.0, 0.9))
+        if kind == "plane":
+            document = {"track": {"plane": {"slope_deg": float(rng.uniform(10, 80)), "height": 300.0}}}
+        else:
+            shape = {"a": float(rng.uniform(50, 500)), "k": float(rng.uniform(-1, 2))}
+            track = {"spiral": shape} if kind == "spiral" else {"circle": {"radius": shape["a"]}}
+            document = {
+                "track": track,
+                "release": {"slope_deg": float(rng.uniform(10, 90)), "v0": float(rng.uniform(0, 5))},
+            }
+        cases.append(runout.case_from_dict({**document, "friction": {"mu": mu}}, name=f"case {index}"))
+    return cases
+
+
+@pytest.mark.parametrize("method", ["exact", "curvature"])
+def test_a_case_gives_the_same_numbers_whatever_cases_share_its_batch(method):
+    """How many workers there are decides how the cases are shared out in batches: a case's
+    record must not depend on it, to the last bit (the exact method's did, before its quadrature
+    was summed lane by lane and its Newton iterates frozen once converged)."""
+    cases = varied_cases(90)
+    whole = [item.to_dict() for item in runout.simulate(cases, method=method)]
+    sevens = [
+        item.to_dict() for start in range(0, 90, 7) for item in runout.simulate(cases[start : start + 7], method=method)
+    ]
+    alone = [runout.simulate(case, method=method).to_dict() for case in cases[:30]]
+    assert sevens == whole
+    assert alone == whole[:30]
 
 
 def test_chunks_share_the_cases_out_among_the_workers():
