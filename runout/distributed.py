@@ -11,7 +11,6 @@ imports Dask until a client is asked for: a call without one runs as it always d
 from __future__ import annotations
 
 import contextlib
-import logging
 from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 
@@ -68,6 +67,8 @@ def local_client(workers: int):
     run every 10 ms took a third more time than the run.
     """
     distributed = require_dask()
+    import logging
+
     import dask
 
     with dask.config.set(WORKER_CONFIG):
