@@ -35,7 +35,7 @@ def cluster(tmp_path_factory):
     """A scheduler and two worker processes of one thread each, working in a folder of their own."""
     folder = tmp_path_factory.mktemp("workers")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     ) as local, distributed.Client(local) as client:  # fmt: skip
         client.run(os.chdir, str(folder))
         yield client

@@ -132,7 +132,8 @@ def simulate(options, cases, output_format, wide, method, tol, plot_path, series
     failures = "raise" if options["debug"] else "return"
     drawn = []
     with progress("simulating", total=len(numbered)) as advance:
-        results = simulate_iter([case for _, case in numbered], method, tol, failures, client(), advance)
+        runner = client() if numbered else None  # no workers started for no case
+        results = simulate_iter([case for _, case in numbered], method, tol, failures, runner, advance)
         for (number, _), item in zip(numbered, results):
             if isinstance(item, SimulationError):
                 errors.report(item)
