@@ -12,6 +12,7 @@ from .files import OutputFile, check_plot_path, draw_histories, plot_option, wri
 from .inputs import Errors, numbered_cases
 from .notes import say_notes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
+from .workers import worker_options
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
 COLUMNS = [
@@ -152,9 +153,10 @@ def regime_path(record: dict) -> str:
     type=click.FloatRange(min=0.0, min_open=True),
     help="Series, plots and GeoJSON every DT seconds [default: every step]; at most 1,000,000 rows a case.",
 )
+@worker_options
 @click.pass_obj
 def simulate(
-    options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, snapshots_path, dt
+    options, cases, output_format, wide, method, tol, plot_path, series_path, geojson_path, snapshots_path, dt, client
 ):
     """Run-out of the cases in CASES (YAML files; '-' reads standard input).
 
@@ -178,9 +180,9 @@ def simulate(
     failures = "raise" if options["debug"] else "return"
     drawn = []
     with progress("simulating", total=len(numbered)) as advance:
-        results = simulate_iter((case for _, case in numbered), method, tol, failures)
+        runner = client() if numbered else None  # no workers started for no case
+        results = simulate_iter([case for _, case in numbered], method, tol, failures, runner, advance)
         for (number, _), item in zip(numbered, results):
-            advance()
             if isinstance(item, SimulationError):
                 errors.report(item)
                 continue
