@@ -92,6 +92,30 @@ def test_simulate_json_and_exit_status(tmp_path):
     assert record["volume_error"] < 1e-9
 
 
+def test_one_csv_takes_blocks_and_flows_with_and_without_an_overtake(tmp_path):
+    """A CSV of several models has the block's columns, then the flow's own; a flow with K = 0
+    (an overtake) and one with K = 1 (none) have the same columns. No row is lost."""
+    import csv
+    import io
+
+    k0 = tmp_path / "k0.yaml"
+    k0.write_text(json.dumps({**BASE, "name": "K0", "flow": {"earth_pressure": 0.0, "elements": 20}}))
+    k1 = tmp_path / "k1.yaml"
+    k1.write_text(json.dumps({**BASE, "name": "K1", "flow": {"elements": 20}}))
+    files = [str(k0), "cases/example2-frictional-spiral.yaml", str(k1)]
+    result = CliRunner().invoke(main, ["simulate", *files, "--format", "csv"])
+    assert result.exit_code == 0, result.stderr
+    rows = list(csv.DictReader(io.StringIO(result.stdout)))
+    assert [row["name"] for row in rows] == ["K0", "Example 2 — frictional log-spiral", "K1"]
+    blocks = CliRunner().invoke(main, ["simulate", files[1], "--format", "csv"]).stdout.splitlines()[0].split(",")
+    header = result.stdout.splitlines()[0].split(",")
+    assert header[: len(blocks)] == blocks
+    assert rows[0]["first_overtake_t"] and not rows[2]["first_overtake_t"]
+    assert rows[1]["L_front"] == "" and rows[0]["v_foot"] == ""
+    alone = CliRunner().invoke(main, ["simulate", str(k1), "--format", "csv"]).stdout
+    assert next(csv.DictReader(io.StringIO(alone)))["L_front"] == rows[2]["L_front"]
+
+
 def test_series_and_snapshots_files(tmp_path):
     series, snapshots = tmp_path / "series.csv", tmp_path / "snap.csv"
     arguments = ["simulate", "cases/flow-slide-example2.yaml", "--format", "json", "--series", str(series)]

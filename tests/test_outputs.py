@@ -188,7 +188,7 @@ def test_a_dt_giving_too_many_rows_is_refused_naming_dt_and_the_other_cases_keep
 def test_dt_without_series_or_plot_says_it_does_nothing():
     result = invoke("simulate", PLANE, "--dt", "0.1", "--format", "jsonl")
     assert result.exit_code == 0
-    assert result.stderr == "warning: --dt does nothing without --series, --plot or --geojson\n"
+    assert result.stderr == "warning: --dt does nothing without --series, --plot, --geojson or --snapshots\n"
 
 
 def test_series_and_plots_are_numbered_by_the_case_even_when_one_before_is_invalid(tmp_path, monkeypatch):

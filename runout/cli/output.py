@@ -46,7 +46,12 @@ MAP_KEYS = ("easting", "northing")
 
 
 #: Points of a record and their coordinates: columns of every CSV file, also where a point does not exist.
-POINT_KEYS = {"transition": ("x", "z"), "release": ("x", "z"), "foot": ("x", "z"), "reach": ("x", "z", "t")}
+POINT_KEYS = {
+    "transition": ("x", "z"), "release": ("x", "z"), "foot": ("x", "z"), "reach": ("x", "z", "t"),
+    # a flow's (SPEC §4.3), as ``flow_model.FLOW_POINTS`` names them
+    "front": ("x", "z", "s"), "tail": ("x", "z", "s"), "centre_of_mass": ("x", "z"), "first_overtake": ("t", "x"),
+    "block": ("x", "z", "L", "H_over_L"), "earth_pressure": ("active", "passive", "internal_friction_deg"),
+}  # fmt: skip
 
 
 def flatten(record: dict) -> dict:
@@ -84,12 +89,14 @@ class Writer:
     Records hold floats as computed; each format decides how a value that does not exist
     (None) or is infinite is shown: null in JSON, an empty cell in CSV, — and ∞ in a table.
     ``template()``, if given, is a record with every key: CSV writes its header even when
-    no record comes (every case invalid), as JSON writes ``[]``.
+    no record comes (every case invalid), as JSON writes ``[]``. ``fields``, if given, are the
+    CSV columns (those of records of several kinds: a record's cells that it has not are empty);
+    else the first record's.
     """
 
-    def __init__(self, output_format: str, table, template=None):
+    def __init__(self, output_format: str, table, template=None, fields=None):
         self.format, self.table, self.template, self.records = output_format, table, template, []
-        self._csv = None
+        self.fields, self._csv = fields, None
 
     def write(self, record: dict) -> None:
         if self.format in ("jsonl", "csv"):
@@ -98,15 +105,11 @@ class Writer:
             click.echo(json.dumps(json_ready(record), ensure_ascii=False))
         elif self.format == "csv":
             row = flatten(record)
-            self._csv_header(list(row))
+            self._csv_header(self.fields or list(row))
             self._csv.writerow({key: _csv_cell(value) for key, value in row.items()})
             self._flush_csv()
         else:
             self.records.append(record)
-
-    def takes(self, record: dict) -> bool:
-        """Whether a CSV output takes ``record``: the first, or one with the first one's columns."""
-        return self._csv is None or list(flatten(record)) == self._csv.fieldnames
 
     def _csv_header(self, fields) -> None:
         if self._csv is None:
@@ -127,7 +130,7 @@ class Writer:
         elif self.format == "table" and self.records:
             self.table(self.records)
         elif self.format == "csv" and self._csv is None and self.template is not None:
-            self._csv_header(list(flatten(self.template())))
+            self._csv_header(self.fields or list(flatten(self.template())))
             self._flush_csv()
 
 

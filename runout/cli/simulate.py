@@ -11,7 +11,7 @@ from ..results import template
 from .files import OutputFile, check_plot_path, draw_histories, plot_option, write_series_files
 from .inputs import Errors, numbered_cases
 from .notes import say_notes
-from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
+from .output import Column, Writer, flatten, output_options, print_table, progress, resolve_format, wide_option
 from .workers import worker_options
 
 #: What matters first, in 80 columns; the optional columns follow as the terminal allows (or --wide).
@@ -72,6 +72,17 @@ FLOW_COLUMNS = [
 ]
 
 
+def csv_fields(cases) -> list | None:
+    """The CSV columns of a file of blocks and flows: the block's, then the flow's own (each row
+    leaves the other model's cells empty); None for one model (the first record's columns)."""
+    if len({case.model for case in cases}) < 2:
+        return None
+    from ..flow_model import FLOW_RECORD
+
+    fields = flatten(template().values())
+    return [*fields, *(key for key in flatten(dict.fromkeys(FLOW_RECORD)) if key not in fields)]
+
+
 def print_results(records, wide: bool) -> None:
     """The table of simulated cases; flow-slides in a table of their own after the blocks'."""
     blocks = [record for record in records if record.get("model") != "flow"]
@@ -88,11 +99,6 @@ def print_results(records, wide: bool) -> None:
                 else f"{pressure['active']:.3g}/{pressure['passive']:.3g}"
             )  # fmt: skip
         print_table("runout: flow-slide (§7), front and centre of mass at rest", FLOW_COLUMNS, flows, wide=wide)
-
-
-def csv_mixed(record: dict) -> str:
-    """Why a record is left out of a CSV output: its model's columns are not the first record's."""
-    return f"--format csv: one model per output (this is a {record.get('model', 'block')} among another's rows)"
 
 
 def method_options(command):
@@ -170,13 +176,13 @@ def simulate(
     check_plot_path(plot_path)
     if snapshots_path and dt is None:
         raise click.UsageError("--snapshots needs --dt (the time between snapshots, s)")
-    if dt is not None and not (plot_path or series_path or geojson_path):
-        click.echo("warning: --dt does nothing without --series, --plot or --geojson", err=True)
+    if dt is not None and not (plot_path or series_path or geojson_path or snapshots_path):
+        click.echo("warning: --dt does nothing without --series, --plot, --geojson or --snapshots", err=True)
     output_format = resolve_format(output_format)
     table = functools.partial(print_results, wide=wide)
-    writer = Writer(output_format, table, lambda: template().values())
     errors = Errors(options["debug"])
     numbered, count = numbered_cases(cases, errors.report)
+    writer = Writer(output_format, table, lambda: template().values(), csv_fields(case for _, case in numbered))
     failures = "raise" if options["debug"] else "return"
     drawn = []
     with progress("simulating", total=len(numbered)) as advance:
@@ -188,9 +194,6 @@ def simulate(
                 continue
             say_notes(item)
             record = item.values()
-            if output_format == "csv" and not writer.takes(record):
-                errors.report(SimulationError(item.case, csv_mixed(record), internal=False))
-                continue
             if output_format == "table" and record.get("model") != "flow":
                 record["regime_path"] = regime_path(record)
                 record["reach_x"] = None if record["reach"] is None else record["reach"]["x"]
