@@ -331,7 +331,7 @@ def test_restitution_applies_to_profiles_only():
     (0.0001, 600.0, 1200.0, 0.1, 0.0, 5.0),    # runs past the survey onto the horizontal
 ])  # fmt: skip
 def test_exact_path_on_a_profile_agrees_with_the_integrator(a, top, span, mu, release_x, v0):
-    from runout.physics.profile_exact import solve_profile_exact
+    from runout.physics.profile_legs import solve_profile_exact
 
     x, z = parabola(a, top, span)
     problem = profile_problem(x, z, mu, release_x=release_x, v0=v0)
@@ -346,17 +346,14 @@ def test_exact_path_on_a_profile_agrees_with_the_integrator(a, top, span, mu, re
             assert_allclose(value, expected, rtol=1e-7, err_msg=name)
 
 
-@pytest.mark.parametrize(("points", "release_x", "mu", "message"), [
-    (parabola(0.0008, 500.0, 1500.0), 100.0, 0.1, "turns back at x = "),
-    (hump(), 0.0, 0.0, "would lift off near x = "),
-    (parabola(0.0008, 600.0, 1200.0), 900.0, 0.1, "slides back"),
-])  # fmt: skip
-def test_exact_path_on_a_profile_refuses_what_is_not_one_way_on_the_ground(points, release_x, mu, message):
-    from runout.physics.profile_exact import solve_profile_exact
+def test_exact_path_on_a_profile_refuses_voellmy_with_the_reason():
+    from runout.physics.profile_legs import solve_profile_exact
+    from runout.physics.voellmy import Voellmy
 
-    problem = profile_problem(*points, mu, release_x=release_x, v0=0.05 if mu == 0.0 else 0.0)
-    with pytest.raises(ValueError, match=message):
-        solve_profile_exact(problem)
+    x, z = parabola(0.0008, 500.0, 1500.0)
+    problem = profile_problem(x, z, 0.1, release_x=100.0)
+    with pytest.raises(ValueError, match="needs Coulomb friction, not voellmy"):
+        solve_profile_exact(Problem(problem.track, Voellmy(0.1, 500.0, 5.0), G))
 
 
 def test_exact_path_on_a_profile_writes_json():

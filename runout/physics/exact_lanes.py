@@ -38,7 +38,6 @@ import numpy as np
 
 from .exact import CREEP, creep, exact_solver, solve_plane_voellmy
 from .exact_time import travel_time
-from .profile_exact import solve_profile_exact
 from .runout import at_rest, finish
 from .spiral_integrals import Lanes, SpiralIntegrals, SpiralState
 
@@ -345,11 +344,6 @@ def runouts(problems, *, reached_foot, v_foot, v_max, t_end, s_curve, peak_ampli
             )
         )
     return results
-
-
-def solve_profiles(problems) -> list:
-    """Profiles one by one: the quadrature first integral has no lockstep form (each its own line)."""
-    return [solve_profile_exact(problem) for problem in problems]
 
 
 def solve_planes_voellmy(problems) -> list:

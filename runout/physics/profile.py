@@ -194,6 +194,11 @@ class SplineGround(MadeFromInputs):
             UniformQuintic.hermite(0.0, step, self.spline(x), -sin, cos * curvature),
         )
 
+    @property
+    def slope_quintic(self) -> UniformQuintic:
+        """β(s) as quintic Hermite pieces on the uniform grid in s (its derivative is −κ)."""
+        return self._uniform[0]
+
     def _outside(self, s, direction):
         """Where ``s`` is on the horizontal extensions: beyond the ends, or at an end moving away from the survey."""
         direction = np.asarray(direction)

@@ -97,8 +97,13 @@ class Lane:
             self.reach = (x, z, self.time)
 
 
-def solve_profiles(problems, settings: Settings = Settings(), record: bool = False) -> list:
-    """Runs of profile problems in order; an exception in place of one that failed."""
+def solve_profiles(problems, settings: Settings = Settings(), record: bool = False, phase=None, method="curvature"):
+    """Runs of profile problems in order; an exception in place of one that failed.
+
+    ``phase(active, settings, record)`` moves every active lane on the ground to its next event
+    and acts on it (:func:`_ground_phase`, the method of curvature, by default; the exact first
+    integral's is :func:`.profile_legs.exact_phase`); ``method`` names it in the results."""
+    phase = phase or _ground_phase
     lanes, results = [], []
     for problem in problems:
         if not problem.released:
@@ -118,9 +123,9 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
             _guarded(lane, _before_phase)
         active = [lane for lane in active if lane.end is None]
         if active:
-            _ground_phase(active, settings, record)
+            phase(active, settings, record)
             active = [lane for lane in active if lane.end is None]
-    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item)
+    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item, method)
             for problem, item in zip(problems, results)]  # fmt: skip
 
 
@@ -328,12 +333,12 @@ def _fly(lane: Lane, slope: float) -> None:
     lane.direction = math.copysign(1.0, tangential) if out > 0.0 else math.copysign(1.0, slope or 1.0)
 
 
-def _result(problem: Problem, lane) -> Runout:
+def _result(problem: Problem, lane, method: str) -> Runout:
     if lane is None:
-        return at_rest(problem, "curvature")
+        return at_rest(problem, method)
     return ProfileRunout(
         problem=problem,
-        method="curvature",
+        method=method,
         reached_foot=lane.v_foot is not None,
         v_foot=lane.v_foot,
         v_max=max(lane.peaks["v"], problem.release_speed),

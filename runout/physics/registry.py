@@ -103,8 +103,8 @@ FAMILIES: dict[type, Family] = {
         Family(
             ProfileTrack,
             "profile",
-            exact=imported("profile_exact", "solve_profile_exact"),
-            exact_lanes=imported("exact_lanes", "solve_profiles"),
+            exact=imported("profile_legs", "solve_profile_exact"),
+            exact_lanes=imported("profile_legs", "solve_profiles_exact"),
             motion=imported("profile_motion", "solve_profiles"),
             exact_without_curvature=True,
             inputs=("smoothing_rms",),

@@ -77,7 +77,7 @@ class SurveyGround(Protocol):
     """A survey as read: the ground line the block moves on, in arc length ``s`` [m] from the first
     point, horizontal beyond the ends. :class:`~.polyline.PolylineGround` and
     :class:`~.profile.SplineGround` are the two readings; :mod:`.profile_motion` and
-    :mod:`.profile_exact` need no more of one than this."""
+    :mod:`.profile_legs` need no more of one than this."""
 
     x: np.ndarray  #: the line's own points [m] (a polyline's vertices, a spline's survey points)
     z: np.ndarray

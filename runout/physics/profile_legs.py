@@ -1,0 +1,483 @@
+"""The block on a profile by the exact first integral: its ground phases, all lanes in lockstep (SPEC §3.1).
+
+A ground phase of a lane is a *leg*: from where it is, in its direction of motion, to the first
+of a stop (``v² = 0``), a lift-off (``N = 0`` on a convex part of a smooth reading), the foot, or
+a corner where more happens than a loss of speed (an end of the survey, the foot, a V-notch, a
+convex corner with the curvature term on: :class:`~.profile_events.Corners`'s rule). Along the leg
+``W = v² e^{−2eβ}`` is ``W₀ + 2g [J(s) − J(s₀)]`` with ``J`` from the ground's tables
+(:mod:`.profile_tables`): no time stepping. What happens at the event (a reversal or the rest, a
+flight and its landing, the corner's rule, the run beyond the survey) is the motion's own closed
+form (:mod:`.profile_motion`, shared with the method of curvature), so both methods follow the
+same rules and differ only on the ground.
+
+- **Planes** (a polyline reading): ``W`` is linear on each plane; the stop is the root of a
+  line, the time on a plane ``2ℓ / (v_a + v_b)``, the largest speed at a vertex.
+- **The spline**: the lanes walk the ground's blocks (:data:`~.profile_tables.BLOCK` pieces) by
+  their ends' ``W`` (one matrix product for all blocks and lanes); a block where ``W`` falls
+  (the slope seen below ``atan µ``) and reaches 0 at its end, or where bounds on ``v²`` and the
+  convex curvature allow ``N ≤ 0`` (or ``W`` could dip to 0 where the slope crosses ``atan µ``),
+  is searched piece by piece; the event is then the root, by bisection, of ``W`` or ``N`` on the
+  first integral itself. The time ``∫ ds / v`` is Gauss–Legendre on the blocks (their nodes and
+  tables shared by the lanes), and on each end of the leg over at least a block, where
+  ``s = a + (b − a)(3σ² − 2σ³)`` removes the inverse square root of a start from rest or a stop.
+  The peaks are the best quadrature node of each, refined by golden section.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .profile_motion import _after, _guarded, solve_profiles
+from .profile_tables import BLOCK_NODES, legendre, table_of
+from .runout import Problem
+from .survey import SAME_POINT
+
+#: Bisection steps for an event's root (its bracket a piece of the grid, or less).
+ROOT_STEPS = 64
+#: Golden-section steps for a peak in a block.
+PEAK_STEPS = 48
+#: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
+END_NODES = 24
+
+_STOP, _LIFT, _END = 0, 1, 2
+
+
+def solve_profiles_exact(problems) -> list:
+    """Runs of profile problems by the exact first integral, in lockstep; an exception in place of
+    one it cannot solve (another basal law than Coulomb's)."""
+    results = [None] * len(problems)
+    solvable = []
+    for index, problem in enumerate(problems):
+        if problem.released and type(problem.friction).__name__ != "Coulomb":
+            results[index] = ValueError(
+                f"--method exact on a profile needs Coulomb friction, not {problem.friction.law}: use the integrator"
+            )
+        else:
+            solvable.append(index)
+    runs = solve_profiles([problems[index] for index in solvable], phase=exact_phase, method="exact")
+    for index, run in zip(solvable, runs):
+        results[index] = run
+    return results
+
+
+def solve_profile_exact(problem: Problem):
+    """One profile problem by the exact first integral; raises where it cannot solve it."""
+    (result,) = solve_profiles_exact([problem])
+    if isinstance(result, Exception):
+        raise result
+    return result
+
+
+def exact_phase(active, settings=None, record=False) -> None:
+    """Every active lane to its next event on the ground, by the first integral, lanes on one ground together."""
+    groups = {}
+    for lane in active:
+        groups.setdefault(lane.ground, []).append(lane)
+    for ground, lanes in groups.items():
+        try:
+            _group_phase(ground, lanes)
+        except Exception as error:  # noqa: BLE001 - a bug met by the group: each lane alone, so only the culprit fails
+            if len(lanes) == 1:
+                lanes[0].end, lanes[0].error = "failed", error
+            else:
+                for lane in lanes:
+                    exact_phase([lane])
+
+
+def _group_phase(ground, lanes) -> None:
+    table = table_of(ground)
+    s0 = np.array([lane.s for lane in lanes])
+    v0 = np.array([lane.speed for lane in lanes])
+    d = np.array([lane.direction for lane in lanes])
+    mu = np.array([lane.problem.friction.mu for lane in lanes])
+    g = np.array([lane.problem.gravity for lane in lanes])
+    curved = np.array([lane.problem.curvature for lane in lanes])
+    end, at_foot = _window(ground, lanes, s0, d, curved)
+    solve = _plane_legs if table.planes else _spline_legs
+    kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
+    for index, lane in enumerate(lanes):
+        _guarded(lane, _land, index, kind, s_event, speed, duration, peaks, at_foot)
+
+
+def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot) -> None:
+    """The lane moved to its event, its time and peaks kept, and the event acted on."""
+    code = int(kind[index])
+    lane.path += abs(float(s_event[index]) - lane.s)
+    lane.s = float(s_event[index])
+    lane.speed = float(speed[index]) if code != _STOP else 0.0
+    lane.time += float(duration[index])
+    if not math.isfinite(lane.time):
+        raise FloatingPointError("the exact first integral gave no finite travel time for this case")
+    for name, column in peaks.items():
+        if math.isfinite(column[index]):
+            lane.offer(name, float(column[index]))
+    name = "stop" if code == _STOP else "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner"
+    _after(lane, name)
+
+
+def _window(ground, lanes, s0, d, curved):
+    """Where each lane's leg ends at the latest: the next corner ahead where more happens than a loss
+    of speed (an end, a V-notch, a convex corner with the curvature term on, the foot), or the foot
+    ahead (not yet reached, moving in +x); and whether that is the foot (else a corner)."""
+    corners = ground.corners
+    left, right = ground.corner_slopes
+    tolerance = SAME_POINT * max(ground.length, 1.0)
+    ends = np.zeros(corners.size, dtype=bool)
+    ends[[0, -1]] = True
+    notch = (left > 0.0) & (right < 0.0)
+    convex = left < right
+    end = np.empty(s0.size)
+    for flag in (True, False):
+        mask = ends | notch | (convex & flag)
+        arcs = corners[mask]
+        ahead = arcs[np.clip(np.searchsorted(arcs, s0 + tolerance, side="right"), 0, arcs.size - 1)]
+        behind = arcs[np.clip(np.searchsorted(arcs, s0 - tolerance, side="left") - 1, 0, arcs.size - 1)]
+        chosen = curved == flag
+        end[chosen] = np.where(d > 0, ahead, behind)[chosen]
+    foot = np.array([lane.track.foot for lane in lanes])
+    corner = np.array([ground.is_corner(float(place)) for place in foot])
+    pending = np.array([lane.v_foot is None for lane in lanes]) & (d > 0) & (foot >= s0)
+    pending &= ~corner | (foot > s0 + tolerance)  # a foot at a corner: the corner's rule records it
+    sooner = pending & (foot <= end)
+    end = np.where(sooner, foot, end)
+    at_foot = sooner & ~corner
+    return end, at_foot
+
+
+# --- planes ------------------------------------------------------------------------------------
+
+
+def _lane_terms(table, d, mu, curved):
+    e, f = d * mu * curved, d * mu
+    c = table.coefficients(e, table.terms(e))
+    return e, f, c
+
+
+def _plane_legs(table, s0, v0, d, mu, g, curved, end):
+    """Legs on planes, exactly: ``W`` linear on each plane."""
+    e, f, c = _lane_terms(table, d, mu, curved)
+    ground, nodes = table.ground, table.nodes
+    W0 = v0 * v0 * np.exp(-2.0 * e * ground.slope(s0, d))
+    J0 = table.J(c, f, e, s0)
+    low, high = np.minimum(s0, end), np.maximum(s0, end)
+    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(c, f, e, low) - J0))
+    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(c, f, e, high) - J0), W0)
+    vertices = table.on_grid(c, f, table.P, table.Q)
+    W = W0[:, None] + 2.0 * g[:, None] * (vertices - J0[:, None])
+    places = np.clip(nodes, low[:, None], high[:, None])
+    W = np.where(nodes <= low[:, None], W_low[:, None], np.where(nodes >= high[:, None], W_high[:, None], W))
+    places = np.concatenate((low[:, None], places, high[:, None]), axis=1)
+    W = np.concatenate((W_low[:, None], W, W_high[:, None]), axis=1)
+    backwards = d < 0
+    places[backwards], W[backwards] = places[backwards, ::-1], W[backwards, ::-1]  # in the order of motion
+    start, finish = places[:, :-1], places[:, 1:]
+    W_start, W_finish = W[:, :-1], W[:, 1:]
+    length = np.abs(finish - start)
+    slope = table.slopes[table.piece(0.5 * (start + finish))]
+    stops = (length > 0.0) & (W_finish <= 0.0)
+    stopped = stops.any(axis=1)
+    first = np.where(stopped, np.argmax(stops, axis=1), length.shape[1])
+    column = np.arange(length.shape[1])
+    travelled = column[None, :] <= first[:, None]
+    travelled &= length > 0.0
+    rows = np.arange(s0.size)
+    at = np.minimum(first, length.shape[1] - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fraction = W_start[rows, at] / (W_start[rows, at] - W_finish[rows, at])
+    s_stop = start[rows, at] + (finish[rows, at] - start[rows, at]) * np.clip(fraction, 0.0, 1.0)
+    W_finish = W_finish.copy()
+    W_finish[rows[stopped], at[stopped]] = 0.0
+    length[rows[stopped], at[stopped]] = np.abs(s_stop - start[rows, at])[stopped]
+    grow = np.exp(2.0 * e[:, None] * slope)
+    v_start = np.sqrt(np.maximum(W_start * grow, 0.0))
+    v_finish = np.sqrt(np.maximum(W_finish * grow, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        times = np.where(travelled & (length > 0.0), 2.0 * length / (v_start + v_finish), 0.0)
+    last = np.where(travelled.any(axis=1), length.shape[1] - 1 - np.argmax(travelled[:, ::-1], axis=1), 0)
+    speed = np.where(stopped, 0.0, v_finish[rows, last])
+    s_event = np.where(stopped, s_stop, end)
+    kind = np.where(stopped, _STOP, _END)
+    squares = np.where(travelled, np.maximum(v_start, v_finish), -np.inf).max(axis=1, initial=-np.inf)
+    normal = np.where(travelled, np.cos(slope), -np.inf).max(axis=1, initial=-np.inf)
+    peaks = {"v": squares, "N_over_W": normal, "amplification": np.where(np.isfinite(normal), 1.0, -np.inf)}
+    return kind, s_event, speed, times.sum(axis=1), peaks
+
+
+# --- the spline --------------------------------------------------------------------------------
+
+
+class _Spline:
+    """The first integral of a group of lanes on one spline reading."""
+
+    def __init__(self, table, s0, v0, d, mu, g, curved):
+        self.table, self.d, self.mu, self.g, self.curved = table, d, mu, g, curved
+        self.e, self.f, self.c = _lane_terms(table, d, mu, curved)
+        self.s0 = s0
+        self.W0 = v0 * v0 * np.exp(-2.0 * self.e * table.quintic(s0))
+        self.J0 = table.J(self.c, self.f, self.e, s0)
+
+    def take(self, rows):
+        """The same for the lanes ``rows`` only."""
+        part = object.__new__(_Spline)
+        part.table, part.curved = self.table, self.curved[rows]
+        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0"):
+            setattr(part, name, getattr(self, name)[rows])
+        part.c = self.c[:, rows]
+        return part
+
+    def W(self, s, exact=True):
+        """``W`` at ``s`` ((lanes,) or (lanes, m))."""
+        J = self.table.J(self.c, self.f, self.e, s, exact)
+        if np.ndim(s) == 1:
+            return self.W0 + 2.0 * self.g * (J - self.J0)
+        return self.W0[:, None] + 2.0 * self.g[:, None] * (J - self.J0[:, None])
+
+    def state(self, s, exact=True):
+        """``v²``, ``N/W`` and ``N/(W cos β)`` at ``s``."""
+        slope, curvature = self.table.geometry(s)
+        e, g, curved = (self.e, self.g, self.curved) if np.ndim(s) == 1 else (
+            self.e[:, None], self.g[:, None], self.curved[:, None])  # fmt: skip
+        v2 = np.maximum(self.W(s, exact), 0.0) * np.exp(2.0 * e * slope)
+        centripetal = np.where(curved, v2 * curvature / g, 0.0)
+        cos = np.cos(slope)
+        return v2, cos + centripetal, 1.0 + centripetal / cos
+
+    def normal(self, s):
+        """``N/W`` at ``s`` with ``W`` exact."""
+        return self.state(s)[1]
+
+
+def _spline_legs(table, s0, v0, d, mu, g, curved, end):
+    lanes = _Spline(table, s0, v0, d, mu, g, curved)
+    kind, s_event = _events(lanes, end)
+    W_event = np.where(kind == _STOP, 0.0, lanes.W(s_event))
+    speed = np.sqrt(np.maximum(W_event, 0.0) * np.exp(2.0 * lanes.e * table.quintic(s_event)))
+    duration, peaks = _time_and_peaks(lanes, s_event, kind == _STOP)
+    return kind, s_event, speed, duration, peaks
+
+
+def _events(lanes: _Spline, end):
+    """The first stop or lift-off of each lane before ``end``; else ``end``."""
+    table, d, mu, g, curved = lanes.table, lanes.d, lanes.mu, lanes.g, lanes.curved
+    edges = table.nodes[table.edges]
+    low, high = np.minimum(lanes.s0, end), np.maximum(lanes.s0, end)
+    W_end = lanes.W(end)
+    W_low, W_high = np.where(d > 0, lanes.W0, W_end), np.where(d > 0, W_end, lanes.W0)
+    at_edges = lanes.W0[:, None] + 2.0 * g[:, None] * (
+        table.on_grid(lanes.c, lanes.f, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
+    )
+    W = np.where(edges <= low[:, None], W_low[:, None], np.where(edges >= high[:, None], W_high[:, None], at_edges))
+    places = np.clip(edges, low[:, None], high[:, None])
+    blocks = edges.size - 1
+    order = np.where(d[:, None] > 0, np.arange(blocks), blocks - 1 - np.arange(blocks))  # block per column, in motion
+    forward = d[:, None] > 0
+    rows = np.arange(d.size)[:, None]
+    start = np.where(forward, places[rows, order], places[rows, order + 1])
+    finish = np.where(forward, places[rows, order + 1], places[rows, order])
+    W_start = np.where(forward, W[rows, order], W[rows, order + 1])
+    W_finish = np.where(forward, W[rows, order + 1], W[rows, order])
+    length = np.abs(finish - start)
+    seen_low = np.where(forward, table.beta_low[order], -table.beta_high[order])
+    seen_high = np.where(forward, table.beta_high[order], -table.beta_low[order])
+    friction_angle = np.arctan(mu)[:, None]
+    falling, rising = seen_high <= friction_angle, seen_low >= friction_angle
+    mixed = ~(falling | rising)
+    mu_curved = (mu * curved)[:, None]
+    gain = 2.0 * g[:, None] * length * np.exp(-2.0 * mu_curved * seen_low)
+    slack_down = gain * np.maximum(mu[:, None] - np.sin(seen_low), 0.0)
+    slack_up = gain * np.maximum(np.sin(seen_high), 0.0)
+    moving = length > 0.0
+    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W_start, W_finish) <= slack_down)))
+    largest = (np.maximum(W_start, W_finish) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
+    convex = table.convex[order]
+    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low[order] - largest * convex <= 0.0)
+    pending = stop | lift
+    kind = np.full(d.size, _END)
+    s_event = end.astype(float).copy()
+    undecided = np.ones(d.size, dtype=bool)
+    while True:
+        rows_left = np.flatnonzero(undecided & pending.any(axis=1))
+        if not rows_left.size:
+            break
+        column = np.argmax(pending[rows_left], axis=1)
+        pending[rows_left, column] = False
+        found, where, what = _search(
+            lanes.take(rows_left), order[rows_left, column], start[rows_left, column], finish[rows_left, column],
+            W_start[rows_left, column], W_finish[rows_left, column],
+        )  # fmt: skip
+        chosen = rows_left[found]
+        kind[chosen], s_event[chosen], undecided[chosen] = what[found], where[found], False
+    return kind, s_event
+
+
+def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
+    """The first stop or lift-off in ``[start, finish]`` (in the order of motion) of block ``block``:
+    ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by bisection."""
+    table = lanes.table
+    count = table.edges[block + 1] - table.edges[block]
+    width = int(np.max(count))
+    index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
+    J = table.at_nodes(lanes.c, lanes.f, index)
+    F = table.integrand(lanes.e[:, None], lanes.f[:, None], table.slopes[index])
+    middle = index[:, :-1]
+    J_middle = 0.5 * (J[:, :-1] + J[:, 1:]) + table.step * (F[:, :-1] - F[:, 1:]) / 8.0
+    s_nodes = table.nodes[index]
+    s_middle = 0.5 * (s_nodes[:, :-1] + s_nodes[:, 1:])
+    places = np.empty((block.size, 2 * width + 1))
+    places[:, 0::2], places[:, 1::2] = s_nodes, s_middle
+    Js = np.empty_like(places)
+    Js[:, 0::2], Js[:, 1::2] = J, J_middle
+    slopes = np.empty_like(places)
+    slopes[:, 0::2], slopes[:, 1::2] = table.slopes[index], table.middle_slopes[middle]
+    curvatures = np.empty_like(places)
+    curvatures[:, 0::2], curvatures[:, 1::2] = table.curvatures[index], table.middle_curvatures[middle]
+    forward = lanes.d[:, None] > 0
+    backwards = ~forward[:, 0]
+    for array in (places, Js, slopes, curvatures):
+        array[backwards] = array[backwards, ::-1]
+    # the segment's end as a last sample
+    end_slope, end_curvature = table.geometry(finish)
+    places = np.concatenate((places, finish[:, None]), axis=1)
+    W = lanes.W0[:, None] + 2.0 * lanes.g[:, None] * (Js - lanes.J0[:, None])
+    W = np.concatenate((W, W_finish[:, None]), axis=1)
+    slopes = np.concatenate((slopes, end_slope[:, None]), axis=1)
+    curvatures = np.concatenate((curvatures, end_curvature[:, None]), axis=1)
+    ahead = lanes.d[:, None] * (places - start[:, None])
+    inside = (ahead > 0.0) & (lanes.d[:, None] * (finish[:, None] - places) >= 0.0)
+    v2 = np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * slopes)
+    normal = lanes.g[:, None] * np.cos(slopes) + np.where(lanes.curved[:, None], v2 * curvatures, 0.0)
+    stops, lifts = inside & (W <= 0.0), inside & (normal < 0.0)
+    events = stops | lifts
+    found = events.any(axis=1)
+    rows = np.arange(block.size)
+    first = np.argmax(events, axis=1)
+    previous = np.full(block.size, -1)
+    for column in range(places.shape[1]):  # the last sample inside before the event
+        previous = np.where(inside[:, column] & (column < first), column, previous)
+    left = np.where(previous >= 0, places[rows, np.maximum(previous, 0)], start)
+    right = places[rows, first]
+    what = np.full(block.size, _END)
+    where = right.copy()
+    if found.any():
+        chosen = np.flatnonzero(found)
+        part = lanes.take(chosen)
+        a, b = left[chosen], right[chosen]
+        stop_root = _bisect(lambda s: part.W(s), a, b)
+        lift_root = _bisect(part.normal, a, b)
+        is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
+        d = part.d
+        stop_first = is_stop & (~is_lift | (d * stop_root <= d * lift_root))
+        where[chosen] = np.where(stop_first, stop_root, lift_root)
+        what[chosen] = np.where(stop_first, _STOP, _LIFT)
+    return found, where, what
+
+
+def _bisect(function, left, right):
+    """The point where ``function`` (> 0 at ``left``) first falls to ≤ 0 before ``right``, lane by lane."""
+    for _ in range(ROOT_STEPS):
+        middle = 0.5 * (left + right)
+        positive = function(middle) > 0.0
+        left, right = np.where(positive, middle, left), np.where(positive, right, middle)
+    return right
+
+
+def _time_and_peaks(lanes: _Spline, s_event, stopped):
+    """``∫ ds / v`` from the start to ``s_event`` and the peaks on the way (module docstring)."""
+    table = lanes.table
+    edges = table.nodes[table.edges]
+    low, high = np.minimum(lanes.s0, s_event), np.maximum(lanes.s0, s_event)
+    first = np.searchsorted(edges, low, side="right") + 1
+    last = np.searchsorted(edges, high, side="left") - 2
+    split = first < last
+    first_edge = edges[np.clip(first, 0, edges.size - 1)]
+    last_edge = edges[np.clip(last, 0, edges.size - 1)]
+    # each end over one to two blocks (the whole leg where it is shorter)
+    ends = [(low, np.where(split, first_edge, high)), (np.where(split, last_edge, low), high)]
+    total = np.zeros(low.size)
+    candidates = [[], [], [], []]  # positions, v², N/W, N/(W cos β)
+    sigma, weights = legendre(END_NODES)
+    for number, (a, b) in enumerate(ends):
+        if number == 1:
+            b = np.where(split, b, a)  # a single interval: counted once
+        span = (b - a)[:, None]
+        s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
+        jacobian = 6.0 * span * sigma * (1.0 - sigma)
+        v2, normal, amplification = lanes.state(s, exact=False)
+        if stopped.any():  # near a stop W from the stop itself, where it is 0
+            at_stop = (lanes.d[:, None] * (s_event[:, None] - s) < table.step * 4) & stopped[:, None]
+            if at_stop.any():
+                W_stop = 2.0 * lanes.g[:, None] * (
+                    lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
+                    - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None]
+                )
+                grow = np.exp(2.0 * lanes.e[:, None] * table.quintic(s))
+                v2 = np.where(at_stop, np.maximum(W_stop * grow, 0.0), v2)
+        with np.errstate(divide="ignore"):
+            total += np.sum(np.where(span > 0.0, weights * jacobian / np.sqrt(v2), 0.0), axis=1)
+        for store, values in zip(candidates, (s, v2, normal, amplification)):
+            store.append(np.where(span > 0.0, values, np.nan if store is candidates[0] else -np.inf))
+    # the blocks between, on their shared Gauss nodes
+    blocks = edges.size - 1
+    interior = (np.arange(blocks) >= first[:, None]) & (np.arange(blocks) < last[:, None]) & split[:, None]
+    if interior.any():
+        rows = np.flatnonzero(interior.any(axis=1))
+        part = lanes.take(rows)
+        J = table.on_grid(part.c, part.f, table.fixed_P, table.fixed_Q)
+        W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])
+        mask = np.repeat(interior[rows], BLOCK_NODES, axis=1)
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * table.fixed_slopes)
+        centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures / part.g[:, None], 0.0)
+        cos = np.cos(table.fixed_slopes)
+        with np.errstate(divide="ignore"):
+            total[rows] += np.sum(np.where(mask, table.fixed_weights.ravel() / np.sqrt(v2), 0.0), axis=1)
+        full = [np.full((low.size, mask.shape[1]), fill) for fill in (np.nan, -np.inf, -np.inf, -np.inf)]
+        for store, values in zip(full, (np.broadcast_to(table.fixed.ravel(), mask.shape), v2, cos + centripetal,
+                                         1.0 + centripetal / cos)):  # fmt: skip
+            store[rows] = np.where(mask, values, store[rows])
+        for store, values in zip(candidates, full):
+            store.append(values)
+    # the leg's ends themselves
+    for s in (lanes.s0, s_event):
+        v2, normal, amplification = lanes.state(s)
+        if s is s_event:
+            v2 = np.where(stopped, 0.0, v2)
+            normal = np.where(stopped, np.cos(table.quintic(s)), normal)
+            amplification = np.where(stopped, 1.0, amplification)
+        for store, values in zip(candidates, (s, v2, normal, amplification)):
+            store.append(values[:, None])
+    positions, *quantities = (np.concatenate(store, axis=1) for store in candidates)
+    peaks = {}
+    block = np.max(np.diff(edges))
+    for name, values, column in zip(("v", "N_over_W", "amplification"), quantities, range(1, 4)):
+        best = np.argmax(values, axis=1)
+        rows = np.arange(low.size)
+        centre = positions[rows, best]
+        value = values[rows, best]
+        a = np.clip(centre - table.step * block, low, high)
+        b = np.clip(centre + table.step * block, low, high)
+        refined = _golden(lambda s, column=column: lanes.state(s, exact=False)[column - 1], a, b)
+        value = np.maximum(value, refined)
+        peaks[name] = np.sqrt(np.maximum(value, 0.0)) if name == "v" else value
+    return total, peaks
+
+
+def _golden(function, a, b):
+    """The largest value of ``function`` found by golden section on ``[a, b]``, lane by lane."""
+    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
+    x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
+    f1, f2 = function(x1), function(x2)
+    for _ in range(PEAK_STEPS):
+        right = f1 > f2  # the maximum is in [a, x2]
+        b = np.where(right, x2, b)
+        a = np.where(right, a, x1)
+        x2n = np.where(right, x1, a + ratio * (b - a))
+        x1n = np.where(right, b - ratio * (b - a), x2)
+        f2n = np.where(right, f1, np.nan)
+        f1n = np.where(right, np.nan, f2)
+        new1, new2 = function(x1n), function(x2n)
+        f1 = np.where(right, new1, f1n)
+        f2 = np.where(right, f2n, new2)
+        x1, x2 = x1n, x2n
+    return np.maximum(f1, f2)

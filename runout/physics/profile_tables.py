@@ -1,0 +1,265 @@
+"""The first integral's tables of one profile reading (SPEC §3.1), shared by every lane on that ground.
+
+On the ground, moving in the direction ``d = ±1`` with the curvature term (``e = dµ``; ``e = 0``
+without it) and friction against the motion (``f = dµ``), ``W = v² e^{−2eβ}`` obeys
+
+    dW/ds = 2g F(s),   F = e^{−2eβ} (sin β − f cos β),
+
+in the arc length ``s`` whichever way the block goes (``κ ds = −dβ``; with ``d = −1`` the slope
+seen is ``−β`` and ``ds = −dσ``): ``W(s) = W(s₀) + 2g [J(s) − J(s₀)]``, ``J = ∫ F ds``. Through a
+concave corner of a polyline reading ``W`` is continuous (v² falls by ``e^{−2µΔβ}`` there, the
+corner rule). ``J`` depends on the lane's µ through ``e^{−2eβ}`` only, and with
+``β = β_c + h x``, ``x ∈ [−1, 1]`` over the ground's slopes,
+
+    e^{−2eβ} = e^{−2eβ_c} [I₀(z) + 2 Σ_k I_k(z) T_k(x)],   z = −2eh,
+
+(the Chebyshev series of an exponential: modified Bessel functions ``I_k``), so
+
+    J(s) = Σ_k c_k(e) [P_k(s) − f Q_k(s)],   P_k = ∫ T_k(x) sin β ds,   Q_k = ∫ T_k(x) cos β ds:
+
+``P_k`` and ``Q_k`` at the nodes of the reading are the tables, computed once per ground; a lane
+needs its coefficients ``c_k`` (a few dozen numbers) and a look-up. Without the curvature term
+``c = (1, 0, …)`` and ``v² = W`` (``J = z₀ − z − f (x − x₀)`` in effect).
+
+Two readings: planes (:class:`~.polyline.PolylineGround`: nodes at the vertices, ``F`` constant
+on each plane, everything linear in ``s``) and the smoothing spline (:class:`~.profile.SplineGround`:
+nodes on its uniform grid in ``s``, Gauss–Legendre on each quintic piece).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache, lru_cache
+
+import numpy as np
+from scipy.special import ive
+
+#: Most Chebyshev terms kept in the tables (|z| up to about 10: µ h ≤ 5).
+TERMS = 48
+#: A term is dropped once its coefficient is below this, relative to the first.
+TRUNCATION = 1e-17
+#: Pieces of the spline's grid in one block: the unit the search for events walks by.
+BLOCK = 16
+#: Gauss–Legendre nodes per block for the travel time and the peaks.
+BLOCK_NODES = 6
+
+
+@cache
+def legendre(count: int):
+    """Gauss–Legendre nodes and weights on [0, 1]."""
+    nodes, weights = np.polynomial.legendre.leggauss(count)
+    return 0.5 * (nodes + 1.0), 0.5 * weights
+
+
+def chebyshev(x, terms: int) -> np.ndarray:
+    """``T_k(x)`` for ``k = 0 … terms − 1``, stacked on a first axis."""
+    x = np.asarray(x, dtype=float)
+    values = np.empty((terms, *x.shape))
+    values[0] = 1.0
+    if terms > 1:
+        values[1] = x
+    for k in range(2, terms):
+        values[k] = 2.0 * x * values[k - 1] - values[k - 2]
+    return values
+
+
+@dataclass(frozen=True)
+class GroundTable:
+    """The tables of one ground (module docstring); ``planes`` for a polyline reading."""
+
+    ground: object
+    planes: bool
+    nodes: np.ndarray  #: arc lengths of the nodes [m]
+    P: np.ndarray  #: (TERMS, nodes): ∫₀^s T_k(x) sin β ds
+    Q: np.ndarray  #: (TERMS, nodes): ∫₀^s T_k(x) cos β ds
+    centre: float  #: β_c [rad]
+    half: float  #: h [rad]
+    slopes: np.ndarray  #: planes: β of each piece; spline: β at the nodes
+    curvatures: np.ndarray  #: spline: κ at the nodes [1/m]; planes: zeros
+    # the spline's blocks (BLOCK pieces each) and their Gauss nodes; empty for planes
+    edges: np.ndarray  #: node index of each block edge
+    beta_low: np.ndarray  #: per block: the lowest β
+    beta_high: np.ndarray  #: per block: the highest β
+    convex: np.ndarray  #: per block: the largest −κ (0 where concave throughout) [1/m]
+    cos_low: np.ndarray  #: per block: the lowest cos β
+    fixed: np.ndarray  #: (blocks, BLOCK_NODES): arc lengths of the blocks' Gauss nodes
+    fixed_weights: np.ndarray  #: (blocks, BLOCK_NODES): their weights [m]
+    fixed_P: np.ndarray  #: (TERMS, blocks × BLOCK_NODES)
+    fixed_Q: np.ndarray
+    fixed_slopes: np.ndarray  #: (blocks × BLOCK_NODES,)
+    fixed_curvatures: np.ndarray
+    middle_slopes: np.ndarray  #: spline: β at the middle of each piece
+    middle_curvatures: np.ndarray  #: spline: κ there
+
+    @property
+    def step(self) -> float:
+        """The spline's grid step [m]."""
+        return float(self.nodes[1] - self.nodes[0])
+
+    # --- the lanes' coefficients ------------------------------------------------------------
+
+    def terms(self, e) -> int:
+        """Terms needed for the exponent coefficients ``e`` (all lanes)."""
+        z = 2.0 * float(np.max(np.abs(e), initial=0.0)) * self.half
+        if z == 0.0:
+            return 1
+        k = np.arange(TERMS)
+        ratio = ive(k, z) / ive(0, z)
+        small = np.flatnonzero(ratio < TRUNCATION)
+        if not small.size:
+            raise ValueError(
+                f"--method exact: the friction coefficient is too large for the first integral's expansion on"
+                f" this ground (2µh = {z:.3g}): use the integrator"
+            )
+        return int(small[0])
+
+    def coefficients(self, e, terms: int) -> np.ndarray:
+        """``c_k(e)`` of each lane, (terms, lanes)."""
+        e = np.asarray(e, dtype=float)
+        z = -2.0 * e * self.half
+        k = np.arange(terms)[:, None]
+        c = ive(k, np.abs(z)) * np.exp(np.abs(z) - 2.0 * e * self.centre) * np.where(z < 0.0, (-1.0) ** k, 1.0)
+        c[1:] *= 2.0
+        return c
+
+    # --- J ------------------------------------------------------------------------------------
+
+    def at_nodes(self, c, f, index):
+        """``J`` of each lane at node ``index`` (per lane: (lanes,) or (lanes, m))."""
+        terms = c.shape[0]
+        index = np.asarray(index)
+        if index.ndim == 1:
+            return np.einsum("kl,kl->l", c, self.P[:terms, index] - f * self.Q[:terms, index])
+        return np.einsum("kl,klm->lm", c, self.P[:terms, index] - f[:, None] * self.Q[:terms, index])
+
+    def on_grid(self, c, f, P, Q):
+        """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
+        terms = c.shape[0]
+        return c.T @ P[:terms] - f[:, None] * (c.T @ Q[:terms])
+
+    def integrand(self, e, f, slope):
+        """``F = e^{−2eβ} (sin β − f cos β)``, broadcast."""
+        return np.exp(-2.0 * e * slope) * (np.sin(slope) - f * np.cos(slope))
+
+    def piece(self, s):
+        """The piece of each ``s``."""
+        if self.planes:
+            return np.clip(np.searchsorted(self.nodes, s, side="right") - 1, 0, self.nodes.size - 2)
+        return np.clip(np.floor(np.asarray(s) / self.step).astype(np.intp), 0, self.nodes.size - 2)
+
+    def J(self, c, f, e, s, exact: bool = True):
+        """``J`` at arc lengths ``s`` ((lanes,) or (lanes, m)): the node below, and the part of its
+        piece up to ``s``: exact on a plane; on the spline by 8-point Gauss–Legendre (``exact``),
+        or the cubic Hermite interpolant of J and F at the piece's ends (to about 1e-12)."""
+        s = np.asarray(s, dtype=float)
+        j = self.piece(s)
+        e2, f2 = (e, f) if s.ndim == 1 else (e[:, None], f[:, None])
+        base = self.at_nodes(c, f, j)
+        if self.planes:
+            return base + self.integrand(e2, f2, self.slopes[j]) * (s - self.nodes[j])
+        left = self.nodes[j]
+        if exact:
+            x, w = legendre(8)
+            points = left[..., None] + (s - left)[..., None] * x
+            slope = self.quintic(points)
+            return base + (s - left) * np.sum(w * self.integrand(e2[..., None], f2[..., None], slope), axis=-1)
+        top = self.at_nodes(c, f, j + 1)
+        h = self.step
+        fa = self.integrand(e2, f2, self.slopes[j])
+        fb = self.integrand(e2, f2, self.slopes[j + 1])
+        t = (s - left) / h
+        h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
+        return h00 * base + h10 * h * fa + h01 * top + h11 * h * fb
+
+    def quintic(self, s):
+        """β at arc lengths ``s`` on the spline."""
+        return self.ground.slope_quintic(s)
+
+    def geometry(self, s):
+        """β and κ at arc lengths ``s`` on the spline."""
+        slope, rate = self.ground.slope_quintic.with_derivative(s)
+        return slope, -rate
+
+
+@lru_cache(maxsize=32)
+def table_of(ground) -> GroundTable:
+    """The tables of ``ground`` (a polyline or a spline reading), built once."""
+    return _planes(ground) if ground.reading == "polyline" else _spline(ground)
+
+
+def _scale(slopes) -> tuple[float, float]:
+    low, high = float(np.min(slopes)), float(np.max(slopes))
+    return 0.5 * (low + high), max(0.5 * (high - low), 1e-3)
+
+
+def _cumulative(values) -> np.ndarray:
+    return np.concatenate((np.zeros((values.shape[0], 1)), np.cumsum(values, axis=1)), axis=1)
+
+
+def _planes(ground) -> GroundTable:
+    nodes, slopes = ground.arc, ground.plane_slopes
+    centre, half = _scale(slopes)
+    lengths = np.diff(nodes)
+    T = chebyshev((slopes - centre) / half, TERMS)
+    empty = np.empty(0)
+    return GroundTable(
+        ground, True, nodes, _cumulative(T * np.sin(slopes) * lengths), _cumulative(T * np.cos(slopes) * lengths),
+        centre, half, slopes, np.zeros(nodes.size), np.empty(0, dtype=np.intp), empty, empty, empty, empty,
+        np.empty((0, BLOCK_NODES)), np.empty((0, BLOCK_NODES)), np.empty((TERMS, 0)), np.empty((TERMS, 0)), empty, empty,
+        empty, empty,
+    )  # fmt: skip
+
+
+def _spline(ground) -> GroundTable:
+    quintic = ground.slope_quintic
+    pieces = quintic.coefficients.shape[1]
+    step = quintic.step
+    nodes = step * np.arange(pieces + 1)
+    x, w = legendre(8)
+    points = nodes[:-1, None] + step * x
+    slope_points = quintic(points)
+    slope_nodes, rate_nodes = quintic.with_derivative(nodes)
+    everywhere = np.concatenate((slope_points.ravel(), slope_nodes))
+    centre, half = _scale(everywhere)
+    T = chebyshev(np.clip((slope_points - centre) / half, -1.0, 1.0), TERMS)
+    P = _cumulative(step * np.sum(w * T * np.sin(slope_points), axis=-1))
+    Q = _cumulative(step * np.sum(w * T * np.cos(slope_points), axis=-1))
+    edges = np.unique(np.append(np.arange(0, pieces, BLOCK), pieces))
+    # block statistics from a fine sampling (the Gauss points and the nodes), with a margin
+    _, curvature_points = quintic.with_derivative(points)
+    curvature_points = -curvature_points
+    owner = np.searchsorted(edges, np.arange(pieces), side="right") - 1
+    blocks = edges.size - 1
+    beta_low, beta_high = np.full(blocks, np.inf), np.full(blocks, -np.inf)
+    convex = np.zeros(blocks)
+    np.minimum.at(beta_low, owner, slope_points.min(axis=1))
+    np.maximum.at(beta_high, owner, slope_points.max(axis=1))
+    np.maximum.at(convex, owner, np.maximum(-curvature_points, 0.0).max(axis=1))
+    for block in range(blocks):  # the nodes too
+        own = slope_nodes[edges[block] : edges[block + 1] + 1]
+        beta_low[block] = min(beta_low[block], own.min())
+        beta_high[block] = max(beta_high[block], own.max())
+        convex[block] = max(convex[block], float(np.max(rate_nodes[edges[block] : edges[block + 1] + 1], initial=0.0)))
+    spread = beta_high - beta_low
+    beta_low, beta_high = beta_low - 0.1 * spread - 1e-9, beta_high + 0.1 * spread + 1e-9  # the margin
+    convex = np.where(convex > 0.0, 1.1 * convex + 1e-12, 0.0)
+    cos_low = np.minimum(np.cos(beta_low), np.cos(beta_high))
+    # the blocks' Gauss nodes, and the tables there (from the node below, Gauss on the part of its piece)
+    gx, gw = legendre(BLOCK_NODES)
+    start, width = nodes[edges[:-1]], nodes[edges[1:]] - nodes[edges[:-1]]
+    fixed = start[:, None] + width[:, None] * gx
+    below = np.clip(np.floor(fixed / step).astype(np.intp), 0, pieces - 1)
+    part = fixed - nodes[below]
+    inner = nodes[below][..., None] + part[..., None] * x
+    slope_inner = quintic(inner)
+    T_inner = chebyshev(np.clip((slope_inner - centre) / half, -1.0, 1.0), TERMS)
+    fixed_P = P[:, below] + part * np.sum(w * T_inner * np.sin(slope_inner), axis=-1)
+    fixed_Q = Q[:, below] + part * np.sum(w * T_inner * np.cos(slope_inner), axis=-1)
+    fixed_slopes, fixed_rates = quintic.with_derivative(fixed.ravel())
+    middle_slopes, middle_rates = quintic.with_derivative(nodes[:-1] + 0.5 * step)
+    return GroundTable(
+        ground, False, nodes, P, Q, centre, half, slope_nodes, -rate_nodes, edges, beta_low, beta_high, convex,
+        cos_low, fixed, width[:, None] * gw, fixed_P.reshape(TERMS, -1), fixed_Q.reshape(TERMS, -1),
+        fixed_slopes, -fixed_rates, middle_slopes, -middle_rates,
+    )  # fmt: skip
+
