@@ -111,4 +111,3 @@ def run(ground, s0, mu, v0=0.0, g=9.81, legs=200):
             note(*stop_point, t)
             return {"stop": stop_point, "reach": reach, "v_max": v_max, "turns": turns, "flights": flights, "t_stop": t}
     raise RuntimeError("more legs than allowed")
-

@@ -77,7 +77,8 @@ def exact_phase(active, settings=None, record=False) -> None:
         groups.setdefault(lane.ground, []).append(lane)
     for ground, lanes in groups.items():
         try:
-            _group_phase(ground, lanes)
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # non-finite numbers: checked per lane
+                _group_phase(ground, lanes)
         except Exception as error:  # noqa: BLE001 - a bug met by the group: each lane alone, so only the culprit fails
             if len(lanes) == 1:
                 lanes[0].end, lanes[0].error = "failed", error
@@ -108,8 +109,8 @@ def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot) -> None:
     lane.s = float(s_event[index])
     lane.speed = float(speed[index]) if code != _STOP else 0.0
     lane.time += float(duration[index])
-    if not math.isfinite(lane.time):
-        raise FloatingPointError("the exact first integral gave no finite travel time for this case")
+    if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
+        raise FloatingPointError("the exact first integral gave no finite number for this case")
     for name, column in peaks.items():
         if math.isfinite(column[index]):
             lane.offer(name, float(column[index]))
@@ -408,9 +409,13 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         if stopped.any():  # near a stop W from the stop itself, where it is 0
             at_stop = (lanes.d[:, None] * (s_event[:, None] - s) < table.step * 4) & stopped[:, None]
             if at_stop.any():
-                W_stop = 2.0 * lanes.g[:, None] * (
-                    lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
-                    - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None]
+                W_stop = (
+                    2.0
+                    * lanes.g[:, None]
+                    * (
+                        lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
+                        - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None]
+                    )
                 )
                 grow = np.exp(2.0 * lanes.e[:, None] * table.quintic(s))
                 v2 = np.where(at_stop, np.maximum(W_stop * grow, 0.0), v2)

@@ -205,8 +205,8 @@ def _planes(ground) -> GroundTable:
     return GroundTable(
         ground, True, nodes, _cumulative(T * np.sin(slopes) * lengths), _cumulative(T * np.cos(slopes) * lengths),
         centre, half, slopes, np.zeros(nodes.size), np.empty(0, dtype=np.intp), empty, empty, empty, empty,
-        np.empty((0, BLOCK_NODES)), np.empty((0, BLOCK_NODES)), np.empty((TERMS, 0)), np.empty((TERMS, 0)), empty, empty,
-        empty, empty,
+        np.empty((0, BLOCK_NODES)), np.empty((0, BLOCK_NODES)), np.empty((TERMS, 0)), np.empty((TERMS, 0)),
+        empty, empty, empty, empty,
     )  # fmt: skip
 
 
@@ -262,4 +262,3 @@ def _spline(ground) -> GroundTable:
         cos_low, fixed, width[:, None] * gw, fixed_P.reshape(TERMS, -1), fixed_Q.reshape(TERMS, -1),
         fixed_slopes, -fixed_rates, middle_slopes, -middle_rates,
     )  # fmt: skip
-
