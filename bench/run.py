@@ -120,6 +120,8 @@ def main():
     back_analysis_benchmark()
     exact_sweep_benchmark()
     exact_lanes_benchmark()
+    exact_profile_probabilistic_benchmark()
+    exact_profile_sweep_benchmark()
     batch_benchmark()
 
 
@@ -404,6 +406,66 @@ def exact_lanes_benchmark(count=100_000):
     print(
         f"worst relative difference of any result from the scalar exact oracle (every {count // 1000}th): {worst:.1e}"
     )
+
+
+def uncertain_valley():
+    """The bundled counter-slope profile with µ uncertain (normal, 0.3 ± 0.03): the samples below
+    about µ = 0.31 run up the counter-slope and slide back (one reversal), the others rest on it."""
+    (case,) = runout.read_cases(str(CASES / "profile-counter-slope.yaml"))
+    ground = {"profile": {"csv": str(CASES / "profile-counter-slope.csv")}}
+    spread = {"friction.mu": {"dist": "normal", "mean": 0.3, "sd": 0.03}}
+    return runout.case_from_dict({**case.mapping, "track": ground, "uncertain": spread})
+
+
+def exact_profile_probabilistic_benchmark(samples=10_000, rounds=3):
+    """issue 23: 10,000 Monte Carlo samples on a valley profile, --method exact against --method curvature."""
+    from runout.probabilistic import monte_carlo, sample_cases
+
+    case = uncertain_valley()
+    print(f"\nProbabilistic run-out on a valley profile (profile-counter-slope, µ normal 0.3 ± 0.03), {samples} samples")
+    times = {"exact": [], "curvature": []}
+    studies = {}
+    for _ in range(rounds):  # interleaved, so that both see the same machine
+        for method in times:
+            start = time.perf_counter()
+            studies[method] = monte_carlo(case, samples, seed=1, method=method)
+            times[method].append(time.perf_counter() - start)
+    drawing = median_seconds(lambda: sample_cases(case, samples, seed=1), repeats=3)
+    exact, curvature = (statistics.median(times[method]) for method in ("exact", "curvature"))
+    stats = {method: study.statistics() for method, study in studies.items()}
+    worst = max(
+        abs(stats["exact"][key][name] - stats["curvature"][key][name]) / max(abs(stats["curvature"][key][name]), 1.0)
+        for key in ("L", "stop_x", "reach_x", "v_max", "v_foot")
+        for name in ("mean", "sd", "p05", "p50", "p95")
+    )
+    slid_back = sum(result.reversals > 0 for result in studies["exact"].results)
+    beyond = [1500.0, 1600.0, 1700.0]
+    probability = {method: [study.exceedance(x)[0] for x in beyond] for method, study in studies.items()}
+    print(f"monte_carlo --method curvature: {curvature:6.2f} s, --method exact: {exact:6.2f} s (medians of {rounds})")
+    print(f"  of which drawing and validating the {samples} cases: {drawing:6.2f} s (median of 3)")
+    print(f"speed-up: {curvature / exact:.1f}x (target: at least 30x); without the drawing:"
+          f" {(curvature - drawing) / max(exact - drawing, 1e-9):.1f}x")  # fmt: skip
+    print(f"{slid_back} of {samples} samples slid back; worst statistic difference {worst:.1e} (relative, target 1e-5)")
+    print(f"P(stop beyond x = {beyond} m): exact {probability['exact']}, curvature {probability['curvature']}")
+
+
+def exact_profile_sweep_benchmark(values=1000, scipy_runs=50):
+    """issue 23: a 1000-value µ sweep on a profile by --method exact against a loop of scipy's DOP853 on the same line."""
+    (case,) = runout.read_cases(str(CASES / "profile-counter-slope.yaml"))
+    mus = np.linspace(0.2, 0.6, values)
+    exact = median_seconds(lambda: runout.sweep_mu(case, mus, method="exact"), repeats=3)
+    results = runout.sweep_mu(case, mus, method="exact")
+    sample = list(range(0, values, values // scipy_runs))
+    problems = [results[index].case.problem for index in sample]
+    start = time.perf_counter()
+    stops = [scipy_on_profile(problem) for problem in problems]
+    loop = (time.perf_counter() - start) * values / len(sample)
+    ground = case.problem.track.ground
+    worst = max(abs(float(ground.position(s)[0]) - results[index].stop[0]) for s, index in zip(stops, sample))
+    print(f"\nrunout.sweep_mu --method exact over {values} values of µ on profile-counter-slope: {exact * 1e3:8.1f} ms"
+          " (median of 3)")  # fmt: skip
+    print(f"loop of scipy DOP853 rtol=1e-8 on the same line: {loop * 1e3:8.1f} ms ({len(sample)} runs, scaled)")
+    print(f"speed-up: {loop / exact:.1f}x (target: at least 100x); worst stop difference {worst:.2g} m")
 
 
 def many_cases(count: int) -> str:

@@ -61,9 +61,9 @@ def _law_has(name: str) -> Callable[[Case], bool]:
 
 
 def _unchecked(case: Case) -> bool:
-    """Whether the case's track kind has no check of the whole problem (a surveyed ground's release has one)."""
-    kind = KINDS.get(case.track_kind)
-    return kind is not None and kind.check is None
+    """Whether the case's track kind is known: its check of the whole problem, if it has one (a surveyed
+    ground's release), is run on each changed problem (:func:`_case`)."""
+    return case.track_kind in KINDS
 
 
 def _spiral_releases(case: Case, slopes: list) -> list:
@@ -201,6 +201,10 @@ def _case(case: Case, fields: list, values: dict, changes: list) -> Case | CaseE
         if merged["law"]:
             merged["problem"]["friction"] = type(problem.friction)(**{**law_fields, **merged["law"]})
         problem = type(problem)(**{**problem_fields, **merged["problem"]})
+        check = KINDS[case.track_kind].check
+        if check is not None:  # the notes of the case's own problem's check replaced by the changed one's
+            own = check(case.problem)
+            merged["case"]["warnings"] = tuple(note for note in case.warnings if note not in own) + check(problem)
     except Invalid as error:
         return CaseError(case.source, case.document, error.key, error.message)
     except ValueError as error:  # a physics constructor refused what the checks let through

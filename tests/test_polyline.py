@@ -104,10 +104,13 @@ def test_the_exact_method_gives_the_oracles_stop_where_it_applies():
     assert exact.t_stop == pytest.approx(oracle["t_stop"], rel=1e-7)
 
 
-def test_the_exact_method_refuses_a_convex_corner():
+def test_the_exact_method_flies_off_a_convex_corner_as_the_oracle():
     survey = next(survey for survey in SURVEYS if survey["name"] == "chute, lip and wall")
-    with pytest.raises(runout.SimulationError, match="takes off at the convex corner at x = 20 m"):
-        runout.simulate(runout.case_from_dict(as_case(survey)), method="exact")
+    exact, oracle = runout.simulate(runout.case_from_dict(as_case(survey)), method="exact"), run_survey(survey)
+    assert [flight["takeoff"]["x"] for flight in exact.flights] == [
+        flight["takeoff"]["x"] for flight in oracle["flights"]
+    ]
+    assert exact.stop[0] == pytest.approx(oracle["stop"]["x"], rel=1e-9)
 
 
 @settings(max_examples=40, deadline=None)

@@ -21,6 +21,8 @@ arc length ``s`` from the first point.
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -98,8 +100,17 @@ class PolylineGround(MadeFromInputs):
         at_point = self.arc[np.maximum(ahead, 0)] == s
         return ahead - (at_point & (np.asarray(direction) < 0.0))
 
+    @cached_property
+    def _lists(self) -> tuple:
+        """The arcs, x, z and slopes as Python lists: a position of one block without numpy's overhead."""
+        return self.arc.tolist(), self.x.tolist(), self.z.tolist(), self._slopes_with_extensions.tolist()
+
     def slope(self, s, direction=1.0):
         """Slope [rad] at arc length ``s``, of the plane ahead in ``direction`` at a survey point; 0 beyond the ends."""
+        if type(s) is float and type(direction) is float:
+            arc, _, _, slopes = self._lists
+            ahead = bisect.bisect_right(arc, s) - 1
+            return slopes[ahead - (arc[max(ahead, 0)] == s and direction < 0.0) + 1]
         return self._slopes_with_extensions[self._plane(s, direction) + 1]
 
     def curvature(self, s):
@@ -112,6 +123,15 @@ class PolylineGround(MadeFromInputs):
 
     def position(self, s):
         """``(x, z)`` [m] at arc length ``s``."""
+        if type(s) is float:
+            arc, x, z, slopes = self._lists
+            if s < 0.0:
+                return x[0] + s, z[0]
+            if s > arc[-1]:
+                return x[-1] + s - arc[-1], z[-1]
+            point = min(max(bisect.bisect_right(arc, s) - 1, 0), len(x) - 2)
+            along, slope = s - arc[point], slopes[point + 1]
+            return x[point] + along * math.cos(slope), z[point] - along * math.sin(slope)
         s = np.asarray(s, dtype=float)
         point = np.clip(np.searchsorted(self.arc, s, side="right") - 1, 0, self.x.size - 2)
         along = s - self.arc[point]

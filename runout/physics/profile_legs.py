@@ -29,17 +29,17 @@ import math
 
 import numpy as np
 
-from .profile_motion import _after, _guarded, solve_profiles
+from .profile_motion import _after, _guarded, _stop, solve_profiles
 from .profile_tables import BLOCK_NODES, legendre, table_of
 from .runout import Problem
 from .survey import SAME_POINT
 
-#: Bisection steps for an event's root (its bracket a piece of the grid, or less).
-ROOT_STEPS = 64
+#: Most steps of an event's root (its bracket half a piece of the grid, or less).
+ROOT_STEPS = 40
 #: Golden-section steps for a peak in a block.
-PEAK_STEPS = 48
+PEAK_STEPS = 16
 #: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
-END_NODES = 24
+END_NODES = 16
 
 _STOP, _LIFT, _END = 0, 1, 2
 
@@ -98,11 +98,15 @@ def _group_phase(ground, lanes) -> None:
     end, at_foot = _window(ground, lanes, s0, d, curved)
     solve = _plane_legs if table.planes else _spline_legs
     kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
+    stopped = kind == _STOP  # where a stop rests or turns back: for all lanes at once
+    slope = ground.slope(s_event, d)
+    x, z = ground.position(s_event)
+    stops = (slope, x, z)
     for index, lane in enumerate(lanes):
-        _guarded(lane, _land, index, kind, s_event, speed, duration, peaks, at_foot)
+        _guarded(lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None)
 
 
-def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot) -> None:
+def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops) -> None:
     """The lane moved to its event, its time and peaks kept, and the event acted on."""
     code = int(kind[index])
     lane.path += abs(float(s_event[index]) - lane.s)
@@ -114,8 +118,11 @@ def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot) -> None:
     for name, column in peaks.items():
         if math.isfinite(column[index]):
             lane.offer(name, float(column[index]))
-    name = "stop" if code == _STOP else "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner"
-    _after(lane, name)
+    if stops is not None:
+        slope, x, z = stops
+        _stop(lane, float(slope[index]), (float(x[index]), float(z[index])))
+        return
+    _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
 
 
 def _window(ground, lanes, s0, d, curved):
@@ -365,22 +372,44 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
         chosen = np.flatnonzero(found)
         part = lanes.take(chosen)
         a, b = left[chosen], right[chosen]
-        stop_root = _bisect(lambda s: part.W(s), a, b)
-        lift_root = _bisect(part.normal, a, b)
         is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
-        d = part.d
-        stop_first = is_stop & (~is_lift | (d * stop_root <= d * lift_root))
-        where[chosen] = np.where(stop_first, stop_root, lift_root)
-        what[chosen] = np.where(stop_first, _STOP, _LIFT)
+        where[chosen] = b
+        what[chosen] = np.where(is_stop, _STOP, _LIFT)
+        for mask, function, kind in ((is_stop, lambda part, s: part.W(s), _STOP), (is_lift, _Spline.normal, _LIFT)):
+            rows = np.flatnonzero(mask)
+            if rows.size:
+                part = lanes.take(chosen[rows])
+                where[chosen[rows]] = _root(lambda s, part=part, function=function: function(part, s), a[rows], b[rows])
+        both = np.flatnonzero(is_stop & is_lift)  # both in one bracket: the lift-off if it comes first
+        if both.size:
+            part = lanes.take(chosen[both])
+            lift = _root(part.normal, a[both], b[both])
+            earlier = part.d * lift < part.d * where[chosen[both]]
+            where[chosen[both]] = np.where(earlier, lift, where[chosen[both]])
+            what[chosen[both]] = np.where(earlier, _LIFT, _STOP)
     return found, where, what
 
 
-def _bisect(function, left, right):
-    """The point where ``function`` (> 0 at ``left``) first falls to ≤ 0 before ``right``, lane by lane."""
+def _root(function, left, right):
+    """The root of ``function`` (> 0 at ``left``, ≤ 0 at ``right``) lane by lane: the Illinois
+    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end."""
+    f_left, f_right = function(left), function(right)
+    side = np.zeros(left.shape)
     for _ in range(ROOT_STEPS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            guess = right - f_right * (right - left) / (f_right - f_left)
         middle = 0.5 * (left + right)
-        positive = function(middle) > 0.0
-        left, right = np.where(positive, middle, left), np.where(positive, right, middle)
+        guess = np.where(np.isfinite(guess) & (guess > np.minimum(left, right)) & (guess < np.maximum(left, right)),
+                         guess, middle)  # fmt: skip
+        value = function(guess)
+        positive = value > 0.0
+        # keep the bracket; halve the value at the end kept twice in a row (Illinois)
+        f_right = np.where(positive, np.where(side > 0, 0.5 * f_right, f_right), value)
+        f_left = np.where(positive, value, np.where(side < 0, 0.5 * f_left, f_left))
+        left, right = np.where(positive, guess, left), np.where(positive, right, guess)
+        side = np.where(positive, 1.0, -1.0)
+        if np.all(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0)):
+            break
     return right
 
 
@@ -388,61 +417,61 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
     """``∫ ds / v`` from the start to ``s_event`` and the peaks on the way (module docstring)."""
     table = lanes.table
     edges = table.nodes[table.edges]
+    count = s_event.size
+    rows = np.arange(count)
     low, high = np.minimum(lanes.s0, s_event), np.maximum(lanes.s0, s_event)
     first = np.searchsorted(edges, low, side="right") + 1
     last = np.searchsorted(edges, high, side="left") - 2
     split = first < last
-    first_edge = edges[np.clip(first, 0, edges.size - 1)]
-    last_edge = edges[np.clip(last, 0, edges.size - 1)]
-    # each end over one to two blocks (the whole leg where it is shorter)
-    ends = [(low, np.where(split, first_edge, high)), (np.where(split, last_edge, low), high)]
-    total = np.zeros(low.size)
-    candidates = [[], [], [], []]  # positions, v², N/W, N/(W cos β)
+    total = np.zeros(count)
+    best, place = np.full((3, count), -np.inf), lanes.s0.copy() * np.ones((3, 1))  # v², N/W, N/(W cos β)
+
+    def offer(values, positions, valid):
+        for row, value in enumerate(values):
+            value = np.where(valid, value, -np.inf)
+            column = np.argmax(value, axis=1)
+            better = value[rows, column] > best[row]
+            best[row] = np.where(better, value[rows, column], best[row])
+            place[row] = np.where(better, positions[rows, column], place[row])
+
+    # each end over one to two blocks (the whole leg where it is shorter), a square-root end removed
     sigma, weights = legendre(END_NODES)
-    for number, (a, b) in enumerate(ends):
-        if number == 1:
-            b = np.where(split, b, a)  # a single interval: counted once
+    ends = ((low, np.where(split, edges[np.clip(first, 0, edges.size - 1)], high)),
+            (np.where(split, edges[np.clip(last, 0, edges.size - 1)], high), high))  # fmt: skip
+    for a, b in ends:
         span = (b - a)[:, None]
         s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
-        jacobian = 6.0 * span * sigma * (1.0 - sigma)
         v2, normal, amplification = lanes.state(s, exact=False)
-        if stopped.any():  # near a stop W from the stop itself, where it is 0
-            at_stop = (lanes.d[:, None] * (s_event[:, None] - s) < table.step * 4) & stopped[:, None]
-            if at_stop.any():
-                W_stop = (
-                    2.0
-                    * lanes.g[:, None]
-                    * (
-                        lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
-                        - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None]
-                    )
-                )
-                grow = np.exp(2.0 * lanes.e[:, None] * table.quintic(s))
-                v2 = np.where(at_stop, np.maximum(W_stop * grow, 0.0), v2)
-        with np.errstate(divide="ignore"):
-            total += np.sum(np.where(span > 0.0, weights * jacobian / np.sqrt(v2), 0.0), axis=1)
-        for store, values in zip(candidates, (s, v2, normal, amplification)):
-            store.append(np.where(span > 0.0, values, np.nan if store is candidates[0] else -np.inf))
-    # the blocks between, on their shared Gauss nodes
-    blocks = edges.size - 1
-    interior = (np.arange(blocks) >= first[:, None]) & (np.arange(blocks) < last[:, None]) & split[:, None]
-    if interior.any():
-        rows = np.flatnonzero(interior.any(axis=1))
-        part = lanes.take(rows)
+        near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
+        if near.any():  # near a stop, W from the stop itself, where it is 0
+            W = 2.0 * lanes.g[:, None] * (lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
+                                          - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None])  # fmt: skip
+            v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
+        total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
+        offer((v2, normal, amplification), s, span > 0.0)
+    # the blocks between, on their shared Gauss nodes: each lane's run of them, flat
+    counts = np.where(split, (last - first) * BLOCK_NODES, 0)
+    if counts.any():
+        inside = np.flatnonzero(counts)
+        part = lanes.take(inside)
         J = table.on_grid(part.c, part.f, table.fixed_P, table.fixed_Q)
-        W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])
-        mask = np.repeat(interior[rows], BLOCK_NODES, axis=1)
-        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * table.fixed_slopes)
-        centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures / part.g[:, None], 0.0)
-        cos = np.cos(table.fixed_slopes)
-        with np.errstate(divide="ignore"):
-            total[rows] += np.sum(np.where(mask, table.fixed_weights.ravel() / np.sqrt(v2), 0.0), axis=1)
-        full = [np.full((low.size, mask.shape[1]), fill) for fill in (np.nan, -np.inf, -np.inf, -np.inf)]
-        for store, values in zip(full, (np.broadcast_to(table.fixed.ravel(), mask.shape), v2, cos + centripetal,
-                                         1.0 + centripetal / cos)):  # fmt: skip
-            store[rows] = np.where(mask, values, store[rows])
-        for store, values in zip(candidates, full):
-            store.append(values)
+        owner = np.repeat(np.arange(inside.size), counts[inside])
+        offsets = np.cumsum(counts[inside]) - counts[inside]
+        column = np.arange(owner.size) - offsets[owner] + first[inside][owner] * BLOCK_NODES
+        lane = inside[owner]
+        W = part.W0[owner] + 2.0 * part.g[owner] * (J[owner, column] - part.J0[owner])
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[owner] * table.fixed_slopes[column])
+        total += np.bincount(lane, table.fixed_weights.ravel()[column] / np.sqrt(v2), minlength=count)
+        centripetal = np.where(part.curved[owner], v2 * table.fixed_curvatures[column] / part.g[owner], 0.0)
+        cos = np.cos(table.fixed_slopes)[column]
+        for row, value in enumerate((v2, cos + centripetal, 1.0 + centripetal / cos)):
+            largest = np.maximum.reduceat(value, offsets)
+            better = largest > best[row, inside]
+            top = np.flatnonzero(value == largest[owner])
+            at = np.zeros(inside.size)
+            at[owner[top]] = table.fixed.ravel()[column[top]]
+            best[row, inside] = np.where(better, largest, best[row, inside])
+            place[row, inside] = np.where(better, at, place[row, inside])
     # the leg's ends themselves
     for s in (lanes.s0, s_event):
         v2, normal, amplification = lanes.state(s)
@@ -450,21 +479,18 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
             v2 = np.where(stopped, 0.0, v2)
             normal = np.where(stopped, np.cos(table.quintic(s)), normal)
             amplification = np.where(stopped, 1.0, amplification)
-        for store, values in zip(candidates, (s, v2, normal, amplification)):
-            store.append(values[:, None])
-    positions, *quantities = (np.concatenate(store, axis=1) for store in candidates)
-    peaks = {}
-    block = np.max(np.diff(edges))
-    for name, values, column in zip(("v", "N_over_W", "amplification"), quantities, range(1, 4)):
-        best = np.argmax(values, axis=1)
-        rows = np.arange(low.size)
-        centre = positions[rows, best]
-        value = values[rows, best]
-        a = np.clip(centre - table.step * block, low, high)
-        b = np.clip(centre + table.step * block, low, high)
-        refined = _golden(lambda s, column=column: lanes.state(s, exact=False)[column - 1], a, b)
-        value = np.maximum(value, refined)
-        peaks[name] = np.sqrt(np.maximum(value, 0.0)) if name == "v" else value
+        offer((v2[:, None], normal[:, None], amplification[:, None]), s[:, None], np.ones((count, 1), dtype=bool))
+    # each peak's best node refined by golden section around it, the three at once
+    reach = 0.4 * table.step * np.max(np.diff(table.edges))
+    a, b = np.clip(place - reach, low, high), np.clip(place + reach, low, high)
+    three = lanes.take(np.tile(rows, 3))
+    which = np.repeat(np.arange(3), count)
+
+    def quantity(s):
+        return np.stack(three.state(s, exact=False))[which, np.arange(which.size)]
+
+    refined = np.maximum(best.ravel(), _golden(quantity, a.ravel(), b.ravel())).reshape(3, -1)
+    peaks = {"v": np.sqrt(np.maximum(refined[0], 0.0)), "N_over_W": refined[1], "amplification": refined[2]}
     return total, peaks
 
 
@@ -474,15 +500,9 @@ def _golden(function, a, b):
     x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
     f1, f2 = function(x1), function(x2)
     for _ in range(PEAK_STEPS):
-        right = f1 > f2  # the maximum is in [a, x2]
-        b = np.where(right, x2, b)
-        a = np.where(right, a, x1)
-        x2n = np.where(right, x1, a + ratio * (b - a))
-        x1n = np.where(right, b - ratio * (b - a), x2)
-        f2n = np.where(right, f1, np.nan)
-        f1n = np.where(right, np.nan, f2)
-        new1, new2 = function(x1n), function(x2n)
-        f1 = np.where(right, new1, f1n)
-        f2 = np.where(right, f2n, new2)
-        x1, x2 = x1n, x2n
+        left = f1 > f2  # the maximum is in [a, x2]: x1 becomes the new x2
+        a, b = np.where(left, a, x1), np.where(left, x2, b)
+        x1, x2, f1, f2 = np.where(left, b - ratio * (b - a), x2), np.where(left, x1, a + ratio * (b - a)), f1, f2
+        new = function(np.where(left, x1, x2))
+        f1, f2 = np.where(left, new, f2), np.where(left, f1, new)
     return np.maximum(f1, f2)

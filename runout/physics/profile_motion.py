@@ -146,7 +146,7 @@ def _before_phase(lane: Lane) -> None:
         if _beyond_survey(lane):
             _flat_run_out(lane)
             return
-        if not (lane.speed > 0.0 and _normal_over_weight(lane) < 0.0):
+        if not (lane.speed > 0.0 and lane.ground.curved and _normal_over_weight(lane) < 0.0):  # N > 0 on planes
             return
         if flights == MAX_BOUNCES:
             lane.end = "bouncing"
@@ -229,11 +229,12 @@ def _after(lane: Lane, event: str) -> None:
         _stop(lane)
 
 
-def _stop(lane: Lane) -> None:
-    """``v = 0`` on the ground: at rest where friction holds the block, else it slides back."""
-    slope = float(lane.ground.slope(lane.s, lane.direction))
+def _stop(lane: Lane, slope: float | None = None, point: tuple | None = None) -> None:
+    """``v = 0`` on the ground: at rest where friction holds the block, else it slides back. ``slope``
+    (ahead in the direction of motion) and ``point`` where a caller has them for many lanes at once."""
+    slope = float(lane.ground.slope(lane.s, lane.direction)) if slope is None else slope
     lane.speed = 0.0
-    x, z = _point(lane)
+    x, z = _point(lane) if point is None else point
     lane.offer_reach(x, z)
     if lane.problem.friction.holds(slope):
         lane.end, lane.stop = "rest", (x, z)

@@ -29,7 +29,7 @@ nodes on its uniform grid in ``s``, Gauss–Legendre on each quintic piece).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache, cached_property, lru_cache
 
 import numpy as np
 from scipy.special import ive
@@ -39,7 +39,7 @@ TERMS = 48
 #: A term is dropped once its coefficient is below this, relative to the first.
 TRUNCATION = 1e-17
 #: Pieces of the spline's grid in one block: the unit the search for events walks by.
-BLOCK = 16
+BLOCK = 64
 #: Gauss–Legendre nodes per block for the travel time and the peaks.
 BLOCK_NODES = 6
 
@@ -63,7 +63,7 @@ def chebyshev(x, terms: int) -> np.ndarray:
     return values
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GroundTable:
     """The tables of one ground (module docstring); ``planes`` for a polyline reading."""
 
@@ -124,13 +124,20 @@ class GroundTable:
 
     # --- J ------------------------------------------------------------------------------------
 
+    @cached_property
+    def rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """``P`` and ``Q`` node by node, (nodes, TERMS): a lane's look-up is one contiguous row."""
+        return np.ascontiguousarray(self.P.T), np.ascontiguousarray(self.Q.T)
+
     def at_nodes(self, c, f, index):
         """``J`` of each lane at node ``index`` (per lane: (lanes,) or (lanes, m))."""
         terms = c.shape[0]
         index = np.asarray(index)
+        P, Q = self.rows
         if index.ndim == 1:
-            return np.einsum("kl,kl->l", c, self.P[:terms, index] - f * self.Q[:terms, index])
-        return np.einsum("kl,klm->lm", c, self.P[:terms, index] - f[:, None] * self.Q[:terms, index])
+            return np.einsum("kl,lk->l", c, P[index, :terms]) - f * np.einsum("kl,lk->l", c, Q[index, :terms])
+        sin, cos = np.einsum("kl,lmk->lm", c, P[index, :terms]), np.einsum("kl,lmk->lm", c, Q[index, :terms])
+        return sin - f[:, None] * cos
 
     def on_grid(self, c, f, P, Q):
         """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
