@@ -422,7 +422,9 @@ def exact_profile_probabilistic_benchmark(samples=10_000, rounds=3):
     from runout.probabilistic import monte_carlo, sample_cases
 
     case = uncertain_valley()
-    print(f"\nProbabilistic run-out on a valley profile (profile-counter-slope, µ normal 0.3 ± 0.03), {samples} samples")
+    print(
+        f"\nProbabilistic run-out on a valley profile (profile-counter-slope, µ normal 0.3 ± 0.03), {samples} samples"
+    )
     times = {"exact": [], "curvature": []}
     studies = {}
     for _ in range(rounds):  # interleaved, so that both see the same machine
@@ -450,7 +452,7 @@ def exact_profile_probabilistic_benchmark(samples=10_000, rounds=3):
 
 
 def exact_profile_sweep_benchmark(values=1000, scipy_runs=50):
-    """issue 23: a 1000-value µ sweep on a profile by --method exact against a loop of scipy's DOP853 on the same line."""
+    """issue 23: a 1000-value µ sweep on a profile by --method exact, against scipy's DOP853 on the same line."""
     (case,) = runout.read_cases(str(CASES / "profile-counter-slope.yaml"))
     mus = np.linspace(0.2, 0.6, values)
     exact = median_seconds(lambda: runout.sweep_mu(case, mus, method="exact"), repeats=3)

@@ -375,7 +375,7 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
         is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
         where[chosen] = b
         what[chosen] = np.where(is_stop, _STOP, _LIFT)
-        for mask, function, kind in ((is_stop, lambda part, s: part.W(s), _STOP), (is_lift, _Spline.normal, _LIFT)):
+        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):
             rows = np.flatnonzero(mask)
             if rows.size:
                 part = lanes.take(chosen[rows])
