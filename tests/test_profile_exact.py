@@ -221,3 +221,26 @@ def test_command_line_exact_on_profiles_and_the_refusal_of_voellmy(tmp_path):
     assert "Coulomb" in result.output and "Traceback" not in result.output
     help_text = runner.invoke(main, ["probabilistic", "--help"]).output
     assert "--method" in help_text and "curvature" in help_text
+
+
+def test_friction_set_on_a_profile_case_is_what_its_document_gives():
+    """Sweeps and Monte Carlo set µ on a surveyed case without reading its ground again (issue 23):
+    the same problems, and the same check of the release, as a case file with that µ."""
+    from runout.cases import with_values
+    from runout.parameters import cases_at
+
+    points = [[0, 100.0], [100, 60.0], [200, 40.0], [300, 35.0]]
+    case = runout.case_from_dict(
+        {"track": {"profile": {"points": points}}, "release": {"x": 0}, "friction": {"mu": 0.3}}
+    )
+    values = [0.2, 0.5]  # the block slides; tan β0 = 0.4 ≤ µ holds it at its release
+    for item, mu in zip(cases_at(case, {"friction.mu": values}), values):
+        expected = with_values(case, {"friction.mu": mu})
+        assert item.problem == expected.problem and item.warnings == expected.warnings
+    uphill = [[0, 40.0], [100, 60.0], [200, 100.0]]
+    rising = runout.case_from_dict(
+        {"track": {"profile": {"points": uphill}}, "release": {"x": 0}, "friction": {"mu": 0.5}}
+    )
+    assert rising.warnings  # held on the rising ground: warned of
+    (refused,) = cases_at(rising, {"friction.mu": [0.1]})
+    assert isinstance(refused, runout.CaseError) and "rises from the release" in str(refused)

@@ -71,7 +71,8 @@ def method_options(command):
         type=click.Choice(("curvature", "exact")),
         default="curvature",
         show_default=True,
-        help="curvature: the lecture's integrator (§8); exact: the first integral, no time stepping.",
+        help="curvature: the lecture's integrator (§8); exact: the first integral, no time stepping (Coulomb"
+        " friction on any track, Voellmy's on a plane).",
     )(command)
 
 

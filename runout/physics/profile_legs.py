@@ -35,9 +35,9 @@ from .runout import Problem
 from .survey import SAME_POINT
 
 #: Most steps of an event's root (its bracket half a piece of the grid, or less).
-ROOT_STEPS = 40
-#: Golden-section steps for a peak in a block.
-PEAK_STEPS = 16
+ROOT_STEPS = 16
+#: Parabola steps for a peak (each narrowing the stencil 8 times).
+PEAK_STEPS = 5
 #: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
 END_NODES = 16
 
@@ -104,6 +104,9 @@ def _group_phase(ground, lanes) -> None:
     stops = (slope, x, z)
     for index, lane in enumerate(lanes):
         _guarded(lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None)
+    going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
+    if going:  # past the foot on the ground (N ≥ 0 there: no lift-off before it): on at once
+        _group_phase(ground, going)
 
 
 def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops) -> None:
@@ -235,7 +238,7 @@ class _Spline:
         part.c = self.c[:, rows]
         return part
 
-    def W(self, s, exact=True):
+    def W(self, s, exact=False):
         """``W`` at ``s`` ((lanes,) or (lanes, m))."""
         J = self.table.J(self.c, self.f, self.e, s, exact)
         if np.ndim(s) == 1:
@@ -253,8 +256,8 @@ class _Spline:
         return v2, cos + centripetal, 1.0 + centripetal / cos
 
     def normal(self, s):
-        """``N/W`` at ``s`` with ``W`` exact."""
-        return self.state(s)[1]
+        """``N/W`` at ``s``."""
+        return self.state(s, exact=False)[1]
 
 
 def _spline_legs(table, s0, v0, d, mu, g, curved, end):
@@ -375,7 +378,7 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
         is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
         where[chosen] = b
         what[chosen] = np.where(is_stop, _STOP, _LIFT)
-        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):
+        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):  # J to ~1e-12 (Hermite)
             rows = np.flatnonzero(mask)
             if rows.size:
                 part = lanes.take(chosen[rows])
@@ -449,29 +452,32 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
             v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
         total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
         offer((v2, normal, amplification), s, span > 0.0)
-    # the blocks between, on their shared Gauss nodes: each lane's run of them, flat
-    counts = np.where(split, (last - first) * BLOCK_NODES, 0)
+    # the blocks between, on their shared Gauss nodes: the columns of the lanes' runs of them
+    counts = np.where(split, last - first, 0)
     if counts.any():
         inside = np.flatnonzero(counts)
         part = lanes.take(inside)
-        J = table.on_grid(part.c, part.f, table.fixed_P, table.fixed_Q)
-        owner = np.repeat(np.arange(inside.size), counts[inside])
-        offsets = np.cumsum(counts[inside]) - counts[inside]
-        column = np.arange(owner.size) - offsets[owner] + first[inside][owner] * BLOCK_NODES
-        lane = inside[owner]
-        W = part.W0[owner] + 2.0 * part.g[owner] * (J[owner, column] - part.J0[owner])
-        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[owner] * table.fixed_slopes[column])
-        total += np.bincount(lane, table.fixed_weights.ravel()[column] / np.sqrt(v2), minlength=count)
-        centripetal = np.where(part.curved[owner], v2 * table.fixed_curvatures[column] / part.g[owner], 0.0)
-        cos = np.cos(table.fixed_slopes)[column]
-        for row, value in enumerate((v2, cos + centripetal, 1.0 + centripetal / cos)):
-            largest = np.maximum.reduceat(value, offsets)
-            better = largest > best[row, inside]
-            top = np.flatnonzero(value == largest[owner])
-            at = np.zeros(inside.size)
-            at[owner[top]] = table.fixed.ravel()[column[top]]
-            best[row, inside] = np.where(better, largest, best[row, inside])
-            place[row, inside] = np.where(better, at, place[row, inside])
+        begin, stop = int(first[inside].min()) * BLOCK_NODES, int(last[inside].max()) * BLOCK_NODES
+        columns = slice(begin, stop)
+        J = table.on_grid(part.c, part.f, table.fixed_P[:, columns], table.fixed_Q[:, columns])
+        node = np.arange(begin, stop)
+        mine = (node >= first[inside][:, None] * BLOCK_NODES) & (node < last[inside][:, None] * BLOCK_NODES)
+        W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])
+        slope = table.fixed_slopes[columns]
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * slope)
+        weights = np.where(mine, table.fixed_weights.ravel()[columns], 0.0)
+        total[inside] += np.sum(weights / np.sqrt(np.where(mine, v2, 1.0)), axis=1)
+        centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures[columns] / part.g[:, None], 0.0)
+        cos = np.cos(slope)
+        positions = np.broadcast_to(table.fixed.ravel()[columns], mine.shape)
+        values = (v2, cos + centripetal, 1.0 + centripetal / cos)
+        for row, value in enumerate(values):
+            value = np.where(mine, value, -np.inf)
+            column = np.argmax(value, axis=1)
+            here = np.arange(inside.size)
+            better = value[here, column] > best[row, inside]
+            best[row, inside] = np.where(better, value[here, column], best[row, inside])
+            place[row, inside] = np.where(better, positions[here, column], place[row, inside])
     # the leg's ends themselves
     for s in (lanes.s0, s_event):
         v2, normal, amplification = lanes.state(s)
@@ -480,29 +486,31 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
             normal = np.where(stopped, np.cos(table.quintic(s)), normal)
             amplification = np.where(stopped, 1.0, amplification)
         offer((v2[:, None], normal[:, None], amplification[:, None]), s[:, None], np.ones((count, 1), dtype=bool))
-    # each peak's best node refined by golden section around it, the three at once
-    reach = 0.4 * table.step * np.max(np.diff(table.edges))
-    a, b = np.clip(place - reach, low, high), np.clip(place + reach, low, high)
+    # each peak's best node refined by successive parabolas through it and two points beside it, the three at once
     three = lanes.take(np.tile(rows, 3))
     which = np.repeat(np.arange(3), count)
 
     def quantity(s):
         return np.stack(three.state(s, exact=False))[which, np.arange(which.size)]
 
-    refined = np.maximum(best.ravel(), _golden(quantity, a.ravel(), b.ravel())).reshape(3, -1)
+    centre, value = place.ravel(), best.ravel()
+    low3, high3 = np.tile(low, 3), np.tile(high, 3)
+    width = 0.2 * table.step * np.max(np.diff(table.edges))  # about the widest spacing of the nodes
+    for _ in range(PEAK_STEPS):
+        a, b = np.maximum(centre - width, low3), np.minimum(centre + width, high3)
+        fa, fb = quantity(a), quantity(b)
+        ha, hb = centre - a, b - centre
+        with np.errstate(divide="ignore", invalid="ignore"):
+            left, right = (fa - value) / ha, (fb - value) / hb  # the parabola f0 + p x + q x²
+            q = (left + right) / (ha + hb)
+            p = 0.5 * (right - left - q * (hb - ha))
+            vertex = np.clip(centre - p / (2.0 * q), a, b)
+        vertex = np.where((q < 0.0) & np.isfinite(vertex), vertex, centre)
+        found = quantity(vertex)
+        for point, level in ((a, fa), (b, fb), (vertex, found)):
+            better = level > value
+            centre, value = np.where(better, point, centre), np.where(better, level, value)
+        width = width / 8.0
+    refined = value.reshape(3, -1)
     peaks = {"v": np.sqrt(np.maximum(refined[0], 0.0)), "N_over_W": refined[1], "amplification": refined[2]}
     return total, peaks
-
-
-def _golden(function, a, b):
-    """The largest value of ``function`` found by golden section on ``[a, b]``, lane by lane."""
-    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
-    x1, x2 = b - ratio * (b - a), a + ratio * (b - a)
-    f1, f2 = function(x1), function(x2)
-    for _ in range(PEAK_STEPS):
-        left = f1 > f2  # the maximum is in [a, x2]: x1 becomes the new x2
-        a, b = np.where(left, a, x1), np.where(left, x2, b)
-        x1, x2, f1, f2 = np.where(left, b - ratio * (b - a), x2), np.where(left, x1, a + ratio * (b - a)), f1, f2
-        new = function(np.where(left, x1, x2))
-        f1, f2 = np.where(left, new, f2), np.where(left, f1, new)
-    return np.maximum(f1, f2)
