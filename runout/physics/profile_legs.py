@@ -36,10 +36,10 @@ from .survey import SAME_POINT
 
 #: Most steps of an event's root (its bracket half a piece of the grid, or less).
 ROOT_STEPS = 16
-#: Parabola steps for a peak (each narrowing the stencil 8 times).
-PEAK_STEPS = 5
+#: Parabola steps for a peak (each narrowing the stencil 16 times).
+PEAK_STEPS = 2
 #: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
-END_NODES = 16
+END_NODES = 12
 
 _STOP, _LIFT, _END = 0, 1, 2
 
@@ -510,7 +510,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         for point, level in ((a, fa), (b, fb), (vertex, found)):
             better = level > value
             centre, value = np.where(better, point, centre), np.where(better, level, value)
-        width = width / 8.0
+        width = width / 16.0
     refined = value.reshape(3, -1)
     peaks = {"v": np.sqrt(np.maximum(refined[0], 0.0)), "N_over_W": refined[1], "amplification": refined[2]}
     return total, peaks
