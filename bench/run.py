@@ -417,14 +417,28 @@ def uncertain_valley():
     return runout.case_from_dict({**case.mapping, "track": ground, "uncertain": spread})
 
 
+def uncertain_valley_survey():
+    """The sparse survey "valley with a counter-slope" of tests/sparse_surveys.py (read as planes) with µ
+    uncertain (normal, 0.3 ± 0.03): each sample climbs the 28° counter-slope and slides back."""
+    from sparse_surveys import BY_NAME, as_case
+
+    document = as_case(BY_NAME["valley with a counter-slope"])
+    spread = {"friction.mu": {"dist": "normal", "mean": 0.3, "sd": 0.03}}
+    return runout.case_from_dict({**document, "uncertain": spread})
+
+
 def exact_profile_probabilistic_benchmark(samples=10_000, rounds=3):
-    """issue 23: 10,000 Monte Carlo samples on a valley profile, --method exact against --method curvature."""
+    """issue 23: 10,000 Monte Carlo samples on a valley profile, --method exact against --method curvature:
+    the bundled counter-slope profile (read as a spline) and a sparse survey of a valley (planes)."""
+    for label, case in (("profile-counter-slope, a spline", uncertain_valley()),
+                        ("the sparse valley survey, planes", uncertain_valley_survey())):  # fmt: skip
+        _exact_profile_probabilistic(label, case, samples, rounds)
+
+
+def _exact_profile_probabilistic(label, case, samples, rounds):
     from runout.probabilistic import monte_carlo, sample_cases
 
-    case = uncertain_valley()
-    print(
-        f"\nProbabilistic run-out on a valley profile (profile-counter-slope, µ normal 0.3 ± 0.03), {samples} samples"
-    )
+    print(f"\nProbabilistic run-out on a valley profile ({label}, µ normal 0.3 ± 0.03), {samples} samples")
     times = {"exact": [], "curvature": []}
     studies = {}
     for _ in range(rounds):  # interleaved, so that both see the same machine
@@ -441,7 +455,8 @@ def exact_profile_probabilistic_benchmark(samples=10_000, rounds=3):
         for name in ("mean", "sd", "p05", "p50", "p95")
     )
     slid_back = sum(result.reversals > 0 for result in studies["exact"].results)
-    beyond = [1500.0, 1600.0, 1700.0]
+    stops = np.array([result.stop[0] for result in studies["exact"].results if result.stop is not None])
+    beyond = [round(float(x), 2) for x in np.percentile(stops, [10, 50, 90])]
     probability = {method: [study.exceedance(x)[0] for x in beyond] for method, study in studies.items()}
     print(f"monte_carlo --method curvature: {curvature:6.2f} s, --method exact: {exact:6.2f} s (medians of {rounds})")
     print(f"  of which drawing and validating the {samples} cases: {drawing:6.2f} s (median of 3)")
