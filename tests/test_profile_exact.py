@@ -154,10 +154,19 @@ def test_sparse_surveys_read_as_planes_agree_with_the_closed_forms(survey):
         assert_allclose(mine["landing"]["v_out"], theirs["landing"]["v_out"], rtol=1e-9, atol=1e-12)
 
 
-def test_crest_launch_case_agrees_with_the_integrator():
+def test_crest_launch_case_agrees_with_the_integrator_and_the_closed_forms():
+    from planes_oracle import run
+
     (case,) = runout.read_cases(str(CASES / "profile-crest-launch.yaml"))
     problem = case.problem
-    assert_same_motion(solve_profile_exact(problem), simulate_curvature(problem, TIGHT)[0], problem.track.ground.length)
+    exact = solve_profile_exact(problem)
+    assert_same_motion(exact, simulate_curvature(problem, TIGHT)[0], problem.track.ground.length)
+    oracle = run(case.mapping["track"]["profile"]["points"], problem.friction.mu, release_x=0.0)
+    assert_allclose(exact.stop[0], oracle["stop"]["x"], rtol=1e-9)
+    assert_allclose(exact.t_stop, oracle["t_stop"], rtol=1e-9)
+    assert [flight["landing"]["x"] for flight in exact.flights] == pytest.approx(
+        [flight["landing"]["x"] for flight in oracle["flights"]], rel=1e-9
+    )
 
 
 def test_lockstep_batch_equals_each_lane_alone():
