@@ -470,18 +470,23 @@ def exact_profile_sweep_benchmark(values=1000, scipy_runs=50):
     """issue 23: a 1000-value µ sweep on a profile by --method exact, against scipy's DOP853 on the same line."""
     (case,) = runout.read_cases(str(CASES / "profile-counter-slope.yaml"))
     mus = np.linspace(0.2, 0.6, values)
-    exact = median_seconds(lambda: runout.sweep_mu(case, mus, method="exact"), repeats=3)
     results = runout.sweep_mu(case, mus, method="exact")
     sample = list(range(0, values, values // scipy_runs))
     problems = [results[index].case.problem for index in sample]
-    start = time.perf_counter()
-    stops = [scipy_on_profile(problem) for problem in problems]
-    loop = (time.perf_counter() - start) * values / len(sample)
+    sweeps, loops = [], []
+    for _ in range(3):  # interleaved, so that both see the same machine
+        start = time.perf_counter()
+        runout.sweep_mu(case, mus, method="exact")
+        sweeps.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        stops = [scipy_on_profile(problem) for problem in problems]
+        loops.append((time.perf_counter() - start) * values / len(sample))
+    exact, loop = statistics.median(sweeps), statistics.median(loops)
     ground = case.problem.track.ground
     worst = max(abs(float(ground.position(s)[0]) - results[index].stop[0]) for s, index in zip(stops, sample))
     print(f"\nrunout.sweep_mu --method exact over {values} values of µ on profile-counter-slope: {exact * 1e3:8.1f} ms"
           " (median of 3)")  # fmt: skip
-    print(f"loop of scipy DOP853 rtol=1e-8 on the same line: {loop * 1e3:8.1f} ms ({len(sample)} runs, scaled)")
+    print(f"loop of scipy DOP853 rtol=1e-8 on the same line: {loop * 1e3:8.1f} ms ({len(sample)} runs scaled, median)")
     print(f"speed-up: {loop / exact:.1f}x (target: at least 100x); worst stop difference {worst:.2g} m")
 
 
