@@ -148,7 +148,8 @@ def _window(ground, lanes, s0, d, curved):
         chosen = curved == flag
         end[chosen] = np.where(d > 0, ahead, behind)[chosen]
     foot = np.array([lane.track.foot for lane in lanes])
-    corner = np.array([ground.is_corner(float(place)) for place in foot])
+    places, which = np.unique(foot, return_inverse=True)  # the lanes of one ground mostly share their foot
+    corner = np.array([ground.is_corner(float(place)) for place in places])[which]
     pending = np.array([lane.v_foot is None for lane in lanes]) & (d > 0) & (foot >= s0)
     pending &= ~corner | (foot > s0 + tolerance)  # a foot at a corner: the corner's rule records it
     sooner = pending & (foot <= end)
@@ -207,7 +208,7 @@ def _plane_legs(table, s0, v0, d, mu, g, curved, end):
     with np.errstate(divide="ignore", invalid="ignore"):
         times = np.where(travelled & (length > 0.0), 2.0 * length / (v_start + v_finish), 0.0)
     last = np.where(travelled.any(axis=1), length.shape[1] - 1 - np.argmax(travelled[:, ::-1], axis=1), 0)
-    speed = np.where(stopped, 0.0, v_finish[rows, last])
+    speed = np.where(stopped, 0.0, np.where(travelled.any(axis=1), v_finish[rows, last], v0))  # v0: no way to go
     s_event = np.where(stopped, s_stop, end)
     kind = np.where(stopped, _STOP, _END)
     squares = np.where(travelled, np.maximum(v_start, v_finish), -np.inf).max(axis=1, initial=-np.inf)

@@ -188,7 +188,7 @@ class GroundTable:
         return slope, -rate
 
 
-@lru_cache(maxsize=32)
+@lru_cache(maxsize=8)
 def table_of(ground) -> GroundTable:
     """The tables of ``ground`` (a polyline or a spline reading), built once."""
     return _planes(ground) if ground.reading == "polyline" else _spline(ground)
