@@ -29,7 +29,8 @@ import math
 
 import numpy as np
 
-from .profile_motion import _after, _guarded, _stop, solve_profiles
+from .profile_events import concave_factor, corner_turn, is_notch
+from .profile_motion import V_NOTCH_CLIMB, _after, _fly, _guarded, _stop, solve_profiles
 from .profile_tables import BLOCK_NODES, legendre, table_of
 from .runout import Problem
 from .survey import SAME_POINT
@@ -102,14 +103,20 @@ def _group_phase(ground, lanes) -> None:
     slope = ground.slope(s_event, d)
     x, z = ground.position(s_event)
     stops = (slope, x, z)
+    at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
     for index, lane in enumerate(lanes):
-        _guarded(lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None)
+        act = not at_once[index]
+        _guarded(
+            lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None, act
+        )
+    if at_once.any():
+        _corners([lane for index, lane in enumerate(lanes) if at_once[index] and lane.end is None])
     going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
     if going:  # past the foot on the ground (N ≥ 0 there: no lift-off before it): on at once
         _group_phase(ground, going)
 
 
-def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops) -> None:
+def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops, act=True) -> None:
     """The lane moved to its event, its time and peaks kept, and the event acted on."""
     code = int(kind[index])
     lane.path += abs(float(s_event[index]) - lane.s)
@@ -124,8 +131,105 @@ def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops) ->
     if stops is not None:
         slope, x, z = stops
         _stop(lane, float(slope[index]), (float(x[index]), float(z[index])))
-        return
-    _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
+    elif act:
+        _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
+
+
+def _corners(lanes) -> None:
+    """The corners of planes the lanes have reached, by :func:`.profile_motion._corner`'s rules for all
+    of them at once: the foot recorded, a take-off at a convex corner (its flight by :func:`_flights`,
+    or :func:`.profile_motion._fly` where a landing may bounce), the concave corner's loss of speed,
+    the rest in a V-notch."""
+    ground = lanes[0].ground
+    length = max(ground.length, 1.0)
+    d = np.array([lane.direction for lane in lanes])
+    corners = ground.corners
+    behind = np.array([lane.s for lane in lanes]) - d * SAME_POINT * length  # exactly there, as _after puts it
+    ahead = np.searchsorted(corners, behind + 1e-12 * length, side="right")
+    back = np.searchsorted(corners, behind - 1e-12 * length, side="left") - 1
+    s = corners[np.clip(np.where(d > 0, ahead, back), 0, corners.size - 1)]
+    before, after = ground.slope(s, -d), ground.slope(s, d)
+    turn = corner_turn(before, after, d)
+    x, z = ground.position(s)
+    speed = np.array([lane.speed for lane in lanes])
+    curved = np.array([lane.problem.curvature for lane in lanes])
+    mu = np.array([lane.problem.friction.mu for lane in lanes])
+    flying = curved & (turn < 0.0) & (speed > 0.0)
+    kept = speed * concave_factor(turn, mu, curved)
+    climb = kept * kept / (2.0 * np.array([lane.problem.gravity for lane in lanes])
+                           * (np.sin(-d * after) + mu * np.cos(d * after)))  # fmt: skip
+    notch = is_notch(before, after, d) & (np.abs(np.tan(after)) > mu) & (climb < V_NOTCH_CLIMB)
+    tolerance = SAME_POINT * length
+    simple = []
+    for index, lane in enumerate(lanes):
+        lane.s = float(s[index])
+        point = (float(x[index]), float(z[index]))
+        lane.offer_reach(*point)
+        if lane.v_foot is None and d[index] > 0 and abs(lane.s - lane.track.foot) <= tolerance:
+            lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
+        if flying[index]:
+            if lane.track.restitution_normal > 0.0:
+                _fly(lane, float(before[index]))  # it may bounce: one at a time
+            else:
+                simple.append(index)
+            continue
+        lane.speed = float(kept[index])
+        if notch[index]:
+            lane.speed = 0.0
+            lane.end, lane.stop = "rest", point
+    if simple:
+        index = np.array(simple)
+        _flights([lanes[i] for i in simple], x[index], z[index], speed[index], d[index], before[index])
+
+
+def _flights(lanes, x, z, speed, d, slope) -> None:
+    """Flights off convex corners of planes that land without a bounce (restitution normal 0), all at once:
+    :func:`.profile_motion._fly`'s, the landing the first root of the parabola on a plane."""
+    ground = lanes[0].ground
+    g = np.array([lane.problem.gravity for lane in lanes])
+    vx, vz = d * speed * np.cos(slope), -d * speed * np.sin(slope)
+    duration = _landing_times(ground, x, z, vx, vz, g)
+    x_land, vz_land = x + vx * duration, vz - g * duration
+    z_land = ground.height(x_land)
+    s_land = ground.arc_length_at_x(x_land)
+    slope_land = ground.slope(s_land, np.where(vx != 0.0, np.sign(vx), 1.0))
+    tangential = vx * np.cos(slope_land) - vz_land * np.sin(slope_land)
+    normal = vx * np.sin(slope_land) + vz_land * np.cos(slope_land)  # < 0: into the ground
+    x_foot = ground.position(np.array([lane.track.foot for lane in lanes]))[0]
+    for index, lane in enumerate(lanes):
+        takeoff = {"x": float(x[index]), "z": float(z[index]), "v": math.hypot(vx[index], vz[index]), "t": lane.time}
+        flight_time = float(duration[index])
+        if lane.v_foot is None and vx[index] > 0.0 and x[index] < x_foot[index] <= x[index] + vx[index] * flight_time:
+            crossing = (x_foot[index] - x[index]) / vx[index]
+            lane.v_foot, lane.t_foot = math.hypot(vx[index], vz[index] - g[index] * crossing), lane.time + crossing
+        lane.time += flight_time
+        lane.s = float(s_land[index])
+        out = float(lane.track.restitution_tangential * abs(tangential[index]))
+        landing = {"x": float(x_land[index]), "z": float(z_land[index]), "v_in": math.hypot(vx[index], vz_land[index]),
+                   "v_normal": float(-normal[index]), "t": lane.time, "v_out": out}  # fmt: skip
+        lane.flights.append({"takeoff": takeoff, "landing": landing})
+        lane.offer("v", landing["v_in"])
+        lane.offer("v", takeoff["v"])
+        lane.offer_reach(landing["x"], landing["z"])
+        lane.speed = out
+        lane.direction = (
+            math.copysign(1.0, tangential[index]) if out > 0.0 else math.copysign(1.0, slope_land[index] or 1.0)
+        )
+
+
+def _landing_times(ground, x0, z0, vx, vz, gravity):
+    """:meth:`.polyline.PolylineGround.landing_time` of many paths at once: (lanes,)."""
+    edges = np.concatenate(([-np.inf], ground.x, [np.inf]))
+    gradient = np.concatenate(([0.0], np.diff(ground.z) / np.diff(ground.x), [0.0]))
+    left = np.concatenate(([0], np.arange(ground.x.size)))
+    x0, z0, vx, vz, gravity = (np.asarray(value, dtype=float)[:, None] for value in (x0, z0, vx, vz, gravity))
+    linear = vz - gradient * vx
+    constant = z0 - ground.z[left] - gradient * (x0 - ground.x[left])
+    discriminant = linear * linear + 2.0 * gravity * constant
+    later = (linear + np.sqrt(discriminant)) / gravity
+    x_land = x0 + vx * later
+    on_piece = (discriminant >= 0.0) & (later > 1e-9) & (x_land >= edges[:-1]) & (x_land <= edges[1:])
+    return np.where(on_piece.any(axis=1), np.min(np.where(on_piece, later, np.inf), axis=1), 0.0)
 
 
 def _window(ground, lanes, s0, d, curved):
