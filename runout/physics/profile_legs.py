@@ -73,9 +73,11 @@ def solve_profile_exact(problem: Problem):
 
 def exact_phase(active, settings=None, record=False) -> None:
     """Every active lane to its next event on the ground, by the first integral, lanes on one ground together."""
-    groups = {}
-    for lane in active:
-        groups.setdefault(lane.ground, []).append(lane)
+    objects, groups = {}, {}
+    for lane in active:  # by the ground object first (hashing a ground hashes its points)
+        objects.setdefault(id(lane.ground), []).append(lane)
+    for lanes in objects.values():  # then equal grounds together
+        groups.setdefault(lanes[0].ground, []).extend(lanes)
     for ground, lanes in groups.items():
         try:
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # non-finite numbers: checked per lane
