@@ -112,7 +112,7 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
         slope = problem.track.release_slope
         direction = 1.0 if problem.release_speed > 0.0 or slope > 0.0 else -1.0
         lane = Lane(problem, problem.track.release, problem.release_speed, direction)
-        lane.offer_reach(*_point(lane))
+        lane.offer_reach(*problem.track.release_point)
         if abs(problem.track.foot - lane.s) <= SAME_POINT * max(lane.ground.length, 1.0):
             lane.v_foot, lane.t_foot = lane.speed, 0.0  # released at the foot
         lanes.append(lane)

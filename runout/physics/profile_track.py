@@ -62,6 +62,12 @@ class ProfileTrack:
         return 0.0 if behind > 0.0 > ahead else ahead
 
     @cached_property
+    def release_point(self) -> tuple[float, float]:
+        """``(x, z)`` [m] of the release (shared by the runs of one track: Monte Carlo samples, sweeps)."""
+        x, z = self.ground.position(self.release)
+        return float(x), float(z)
+
+    @cached_property
     def release_curvature(self) -> float:
         return float(self.ground.curvature(self.release))
 
