@@ -16,11 +16,11 @@ same rules and differ only on the ground.
   their ends' ``W`` (one matrix product for all blocks and lanes); a block where ``W`` falls
   (the slope seen below ``atan µ``) and reaches 0 at its end, or where bounds on ``v²`` and the
   convex curvature allow ``N ≤ 0`` (or ``W`` could dip to 0 where the slope crosses ``atan µ``),
-  is searched piece by piece; the event is then the root, by bisection, of ``W`` or ``N`` on the
+  is searched piece by piece; the event is then the root, by the Illinois method, of ``W`` or ``N`` on the
   first integral itself. The time ``∫ ds / v`` is Gauss–Legendre on the blocks (their nodes and
   tables shared by the lanes), and on each end of the leg over at least a block, where
   ``s = a + (b − a)(3σ² − 2σ³)`` removes the inverse square root of a start from rest or a stop.
-  The peaks are the best quadrature node of each, refined by golden section.
+  The peaks are the best quadrature node of each, refined by successive parabolas.
 """
 
 from __future__ import annotations
@@ -432,7 +432,7 @@ def _events(lanes: _Spline, end):
 
 def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
     """The first stop or lift-off in ``[start, finish]`` (in the order of motion) of block ``block``:
-    ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by bisection."""
+    ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by the Illinois method."""
     table = lanes.table
     count = table.edges[block + 1] - table.edges[block]
     width = int(np.max(count))
