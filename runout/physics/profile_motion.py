@@ -97,8 +97,13 @@ class Lane:
             self.reach = (x, z, self.time)
 
 
-def solve_profiles(problems, settings: Settings = Settings(), record: bool = False) -> list:
-    """Runs of profile problems in order; an exception in place of one that failed."""
+def solve_profiles(problems, settings: Settings = Settings(), record: bool = False, phase=None, method="curvature"):
+    """Runs of profile problems in order; an exception in place of one that failed.
+
+    ``phase(active, settings, record)`` moves every active lane on the ground to its next event
+    and acts on it (:func:`_ground_phase`, the method of curvature, by default; the exact first
+    integral's is :func:`.profile_legs.exact_phase`); ``method`` names it in the results."""
+    phase = phase or _ground_phase
     lanes, results = [], []
     for problem in problems:
         if not problem.released:
@@ -107,7 +112,7 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
         slope = problem.track.release_slope
         direction = 1.0 if problem.release_speed > 0.0 or slope > 0.0 else -1.0
         lane = Lane(problem, problem.track.release, problem.release_speed, direction)
-        lane.offer_reach(*_point(lane))
+        lane.offer_reach(*problem.track.release_point)
         if abs(problem.track.foot - lane.s) <= SAME_POINT * max(lane.ground.length, 1.0):
             lane.v_foot, lane.t_foot = lane.speed, 0.0  # released at the foot
         lanes.append(lane)
@@ -118,9 +123,9 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
             _guarded(lane, _before_phase)
         active = [lane for lane in active if lane.end is None]
         if active:
-            _ground_phase(active, settings, record)
+            phase(active, settings, record)
             active = [lane for lane in active if lane.end is None]
-    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item)
+    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item, method)
             for problem, item in zip(problems, results)]  # fmt: skip
 
 
@@ -141,7 +146,7 @@ def _before_phase(lane: Lane) -> None:
         if _beyond_survey(lane):
             _flat_run_out(lane)
             return
-        if not (lane.speed > 0.0 and _normal_over_weight(lane) < 0.0):
+        if not (lane.speed > 0.0 and lane.ground.curved and _normal_over_weight(lane) < 0.0):  # N > 0 on planes
             return
         if flights == MAX_BOUNCES:
             lane.end = "bouncing"
@@ -224,11 +229,12 @@ def _after(lane: Lane, event: str) -> None:
         _stop(lane)
 
 
-def _stop(lane: Lane) -> None:
-    """``v = 0`` on the ground: at rest where friction holds the block, else it slides back."""
-    slope = float(lane.ground.slope(lane.s, lane.direction))
+def _stop(lane: Lane, slope: float | None = None, point: tuple | None = None) -> None:
+    """``v = 0`` on the ground: at rest where friction holds the block, else it slides back. ``slope``
+    (ahead in the direction of motion) and ``point`` where a caller has them for many lanes at once."""
+    slope = float(lane.ground.slope(lane.s, lane.direction)) if slope is None else slope
     lane.speed = 0.0
-    x, z = _point(lane)
+    x, z = _point(lane) if point is None else point
     lane.offer_reach(x, z)
     if lane.problem.friction.holds(slope):
         lane.end, lane.stop = "rest", (x, z)
@@ -328,12 +334,12 @@ def _fly(lane: Lane, slope: float) -> None:
     lane.direction = math.copysign(1.0, tangential) if out > 0.0 else math.copysign(1.0, slope or 1.0)
 
 
-def _result(problem: Problem, lane) -> Runout:
+def _result(problem: Problem, lane, method: str) -> Runout:
     if lane is None:
-        return at_rest(problem, "curvature")
+        return at_rest(problem, method)
     return ProfileRunout(
         problem=problem,
-        method="curvature",
+        method=method,
         reached_foot=lane.v_foot is not None,
         v_foot=lane.v_foot,
         v_max=max(lane.peaks["v"], problem.release_speed),

@@ -1,0 +1,623 @@
+"""The block on a profile by the exact first integral: its ground phases, all lanes in lockstep (SPEC §3.1).
+
+A ground phase of a lane is a *leg*: from where it is, in its direction of motion, to the first
+of a stop (``v² = 0``), a lift-off (``N = 0`` on a convex part of a smooth reading), the foot, or
+a corner where more happens than a loss of speed (an end of the survey, the foot, a V-notch, a
+convex corner with the curvature term on: :class:`~.profile_events.Corners`'s rule). Along the leg
+``W = v² e^{−2eβ}`` is ``W₀ + 2g [J(s) − J(s₀)]`` with ``J`` from the ground's tables
+(:mod:`.profile_tables`): no time stepping. What happens at the event (a reversal or the rest, a
+flight and its landing, the corner's rule, the run beyond the survey) is the motion's own closed
+form (:mod:`.profile_motion`, shared with the method of curvature), so both methods follow the
+same rules and differ only on the ground.
+
+- **Planes** (a polyline reading): ``W`` is linear on each plane; the stop is the root of a
+  line, the time on a plane ``2ℓ / (v_a + v_b)``, the largest speed at a vertex.
+- **The spline**: the lanes walk the ground's blocks (:data:`~.profile_tables.BLOCK` pieces) by
+  their ends' ``W`` (one matrix product for all blocks and lanes); a block where ``W`` falls
+  (the slope seen below ``atan µ``) and reaches 0 at its end, or where bounds on ``v²`` and the
+  convex curvature allow ``N ≤ 0`` (or ``W`` could dip to 0 where the slope crosses ``atan µ``),
+  is searched piece by piece; the event is then the root, by the Illinois method, of ``W`` or ``N`` on the
+  first integral itself. The time ``∫ ds / v`` is Gauss–Legendre on the blocks (their nodes and
+  tables shared by the lanes), and on each end of the leg over at least a block, where
+  ``s = a + (b − a)(3σ² − 2σ³)`` removes the inverse square root of a start from rest or a stop.
+  The peaks are the best quadrature node of each, refined by successive parabolas.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .profile_events import concave_factor, corner_turn, is_notch
+from .profile_motion import V_NOTCH_CLIMB, _after, _fly, _guarded, _stop, solve_profiles
+from .profile_tables import BLOCK_NODES, legendre, table_of
+from .runout import Problem
+from .survey import SAME_POINT
+
+#: Most steps of an event's root (its bracket half a piece of the grid, or less).
+ROOT_STEPS = 16
+#: Parabola steps for a peak (each narrowing the stencil 16 times).
+PEAK_STEPS = 2
+#: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
+END_NODES = 12
+
+_STOP, _LIFT, _END = 0, 1, 2
+
+
+def solve_profiles_exact(problems) -> list:
+    """Runs of profile problems by the exact first integral, in lockstep; an exception in place of
+    one it cannot solve (another basal law than Coulomb's)."""
+    results = [None] * len(problems)
+    solvable = []
+    for index, problem in enumerate(problems):
+        if problem.released and type(problem.friction).__name__ != "Coulomb":
+            results[index] = ValueError(
+                f"--method exact on a profile needs Coulomb friction, not {problem.friction.law}: use the integrator"
+            )
+        else:
+            solvable.append(index)
+    runs = solve_profiles([problems[index] for index in solvable], phase=exact_phase, method="exact")
+    for index, run in zip(solvable, runs):
+        results[index] = run
+    return results
+
+
+def solve_profile_exact(problem: Problem):
+    """One profile problem by the exact first integral; raises where it cannot solve it."""
+    (result,) = solve_profiles_exact([problem])
+    if isinstance(result, Exception):
+        raise result
+    return result
+
+
+def exact_phase(active, settings=None, record=False) -> None:
+    """Every active lane to its next event on the ground, by the first integral, lanes on one ground together."""
+    objects, groups = {}, {}
+    for lane in active:  # by the ground object first (hashing a ground hashes its points)
+        objects.setdefault(id(lane.ground), []).append(lane)
+    for lanes in objects.values():  # then equal grounds together
+        groups.setdefault(lanes[0].ground, []).extend(lanes)
+    for ground, lanes in groups.items():
+        try:
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # non-finite numbers: checked per lane
+                _group_phase(ground, lanes)
+        except Exception as error:  # noqa: BLE001 - a bug met by the group: each lane alone, so only the culprit fails
+            if len(lanes) == 1:
+                lanes[0].end, lanes[0].error = "failed", error
+            else:
+                for lane in lanes:
+                    exact_phase([lane])
+
+
+def _group_phase(ground, lanes) -> None:
+    table = table_of(ground)
+    s0 = np.array([lane.s for lane in lanes])
+    v0 = np.array([lane.speed for lane in lanes])
+    d = np.array([lane.direction for lane in lanes])
+    mu = np.array([lane.problem.friction.mu for lane in lanes])
+    g = np.array([lane.problem.gravity for lane in lanes])
+    curved = np.array([lane.problem.curvature for lane in lanes])
+    end, at_foot = _window(ground, lanes, s0, d, curved)
+    solve = _plane_legs if table.planes else _spline_legs
+    kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
+    stopped = kind == _STOP  # where a stop rests or turns back: for all lanes at once
+    slope = ground.slope(s_event, d)
+    x, z = ground.position(s_event)
+    stops = (slope, x, z)
+    at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
+    for index, lane in enumerate(lanes):
+        act = not at_once[index]
+        _guarded(
+            lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None, act
+        )
+    if at_once.any():
+        _corners([lane for index, lane in enumerate(lanes) if at_once[index] and lane.end is None])
+    going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
+    if going:  # past the foot on the ground (N ≥ 0 there: no lift-off before it): on at once
+        _group_phase(ground, going)
+
+
+def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops, act=True) -> None:
+    """The lane moved to its event, its time and peaks kept, and the event acted on."""
+    code = int(kind[index])
+    lane.path += abs(float(s_event[index]) - lane.s)
+    lane.s = float(s_event[index])
+    lane.speed = float(speed[index]) if code != _STOP else 0.0
+    lane.time += float(duration[index])
+    if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
+        raise FloatingPointError("the exact first integral gave no finite number for this case")
+    for name, column in peaks.items():
+        if math.isfinite(column[index]):
+            lane.offer(name, float(column[index]))
+    if stops is not None:
+        slope, x, z = stops
+        _stop(lane, float(slope[index]), (float(x[index]), float(z[index])))
+    elif act:
+        _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
+
+
+def _corners(lanes) -> None:
+    """The corners of planes the lanes have reached, by :func:`.profile_motion._corner`'s rules for all
+    of them at once: the foot recorded, a take-off at a convex corner (its flight by :func:`_flights`,
+    or :func:`.profile_motion._fly` where a landing may bounce), the concave corner's loss of speed,
+    the rest in a V-notch."""
+    ground = lanes[0].ground
+    length = max(ground.length, 1.0)
+    d = np.array([lane.direction for lane in lanes])
+    corners = ground.corners
+    behind = np.array([lane.s for lane in lanes]) - d * SAME_POINT * length  # exactly there, as _after puts it
+    ahead = np.searchsorted(corners, behind + 1e-12 * length, side="right")
+    back = np.searchsorted(corners, behind - 1e-12 * length, side="left") - 1
+    s = corners[np.clip(np.where(d > 0, ahead, back), 0, corners.size - 1)]
+    before, after = ground.slope(s, -d), ground.slope(s, d)
+    turn = corner_turn(before, after, d)
+    x, z = ground.position(s)
+    speed = np.array([lane.speed for lane in lanes])
+    curved = np.array([lane.problem.curvature for lane in lanes])
+    mu = np.array([lane.problem.friction.mu for lane in lanes])
+    flying = curved & (turn < 0.0) & (speed > 0.0)
+    kept = speed * concave_factor(turn, mu, curved)
+    climb = kept * kept / (2.0 * np.array([lane.problem.gravity for lane in lanes])
+                           * (np.sin(-d * after) + mu * np.cos(d * after)))  # fmt: skip
+    notch = is_notch(before, after, d) & (np.abs(np.tan(after)) > mu) & (climb < V_NOTCH_CLIMB)
+    tolerance = SAME_POINT * length
+    simple = []
+    for index, lane in enumerate(lanes):
+        lane.s = float(s[index])
+        point = (float(x[index]), float(z[index]))
+        lane.offer_reach(*point)
+        if lane.v_foot is None and d[index] > 0 and abs(lane.s - lane.track.foot) <= tolerance:
+            lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
+        if flying[index]:
+            if lane.track.restitution_normal > 0.0:
+                _fly(lane, float(before[index]))  # it may bounce: one at a time
+            else:
+                simple.append(index)
+            continue
+        lane.speed = float(kept[index])
+        if notch[index]:
+            lane.speed = 0.0
+            lane.end, lane.stop = "rest", point
+    if simple:
+        index = np.array(simple)
+        _flights([lanes[i] for i in simple], x[index], z[index], speed[index], d[index], before[index])
+
+
+def _flights(lanes, x, z, speed, d, slope) -> None:
+    """Flights off convex corners of planes that land without a bounce (restitution normal 0), all at once:
+    :func:`.profile_motion._fly`'s, the landing the first root of the parabola on a plane."""
+    ground = lanes[0].ground
+    g = np.array([lane.problem.gravity for lane in lanes])
+    vx, vz = d * speed * np.cos(slope), -d * speed * np.sin(slope)
+    duration = _landing_times(ground, x, z, vx, vz, g)
+    x_land, vz_land = x + vx * duration, vz - g * duration
+    z_land = ground.height(x_land)
+    s_land = ground.arc_length_at_x(x_land)
+    slope_land = ground.slope(s_land, np.where(vx != 0.0, np.sign(vx), 1.0))
+    tangential = vx * np.cos(slope_land) - vz_land * np.sin(slope_land)
+    normal = vx * np.sin(slope_land) + vz_land * np.cos(slope_land)  # < 0: into the ground
+    x_foot = ground.position(np.array([lane.track.foot for lane in lanes]))[0]
+    for index, lane in enumerate(lanes):
+        takeoff = {"x": float(x[index]), "z": float(z[index]), "v": math.hypot(vx[index], vz[index]), "t": lane.time}
+        flight_time = float(duration[index])
+        if lane.v_foot is None and vx[index] > 0.0 and x[index] < x_foot[index] <= x[index] + vx[index] * flight_time:
+            crossing = (x_foot[index] - x[index]) / vx[index]
+            lane.v_foot, lane.t_foot = math.hypot(vx[index], vz[index] - g[index] * crossing), lane.time + crossing
+        lane.time += flight_time
+        lane.s = float(s_land[index])
+        out = float(lane.track.restitution_tangential * abs(tangential[index]))
+        landing = {"x": float(x_land[index]), "z": float(z_land[index]), "v_in": math.hypot(vx[index], vz_land[index]),
+                   "v_normal": float(-normal[index]), "t": lane.time, "v_out": out}  # fmt: skip
+        lane.flights.append({"takeoff": takeoff, "landing": landing})
+        lane.offer("v", landing["v_in"])
+        lane.offer("v", takeoff["v"])
+        lane.offer_reach(landing["x"], landing["z"])
+        lane.speed = out
+        lane.direction = (
+            math.copysign(1.0, tangential[index]) if out > 0.0 else math.copysign(1.0, slope_land[index] or 1.0)
+        )
+
+
+def _landing_times(ground, x0, z0, vx, vz, gravity):
+    """:meth:`.polyline.PolylineGround.landing_time` of many paths at once: (lanes,)."""
+    edges = np.concatenate(([-np.inf], ground.x, [np.inf]))
+    gradient = np.concatenate(([0.0], np.diff(ground.z) / np.diff(ground.x), [0.0]))
+    left = np.concatenate(([0], np.arange(ground.x.size)))
+    x0, z0, vx, vz, gravity = (np.asarray(value, dtype=float)[:, None] for value in (x0, z0, vx, vz, gravity))
+    linear = vz - gradient * vx
+    constant = z0 - ground.z[left] - gradient * (x0 - ground.x[left])
+    discriminant = linear * linear + 2.0 * gravity * constant
+    later = (linear + np.sqrt(discriminant)) / gravity
+    x_land = x0 + vx * later
+    on_piece = (discriminant >= 0.0) & (later > 1e-9) & (x_land >= edges[:-1]) & (x_land <= edges[1:])
+    return np.where(on_piece.any(axis=1), np.min(np.where(on_piece, later, np.inf), axis=1), 0.0)
+
+
+def _window(ground, lanes, s0, d, curved):
+    """Where each lane's leg ends at the latest: the next corner ahead where more happens than a loss
+    of speed (an end, a V-notch, a convex corner with the curvature term on, the foot), or the foot
+    ahead (not yet reached, moving in +x); and whether that is the foot (else a corner)."""
+    corners = ground.corners
+    left, right = ground.corner_slopes
+    tolerance = SAME_POINT * max(ground.length, 1.0)
+    ends = np.zeros(corners.size, dtype=bool)
+    ends[[0, -1]] = True
+    notch = (left > 0.0) & (right < 0.0)
+    convex = left < right
+    end = np.empty(s0.size)
+    for flag in (True, False):
+        mask = ends | notch | (convex & flag)
+        arcs = corners[mask]
+        ahead = arcs[np.clip(np.searchsorted(arcs, s0 + tolerance, side="right"), 0, arcs.size - 1)]
+        behind = arcs[np.clip(np.searchsorted(arcs, s0 - tolerance, side="left") - 1, 0, arcs.size - 1)]
+        chosen = curved == flag
+        end[chosen] = np.where(d > 0, ahead, behind)[chosen]
+    foot = np.array([lane.track.foot for lane in lanes])
+    places, which = np.unique(foot, return_inverse=True)  # the lanes of one ground mostly share their foot
+    corner = np.array([ground.is_corner(float(place)) for place in places])[which]
+    pending = np.array([lane.v_foot is None for lane in lanes]) & (d > 0) & (foot >= s0)
+    pending &= ~corner | (foot > s0 + tolerance)  # a foot at a corner: the corner's rule records it
+    sooner = pending & (foot <= end)
+    end = np.where(sooner, foot, end)
+    at_foot = sooner & ~corner
+    return end, at_foot
+
+
+# --- planes ------------------------------------------------------------------------------------
+
+
+def _lane_terms(table, d, mu, curved):
+    e, f = d * mu * curved, d * mu
+    c = table.coefficients(e, table.terms(e))
+    return e, f, c
+
+
+def _plane_legs(table, s0, v0, d, mu, g, curved, end):
+    """Legs on planes, exactly: ``W`` linear on each plane."""
+    e, f, c = _lane_terms(table, d, mu, curved)
+    ground, nodes = table.ground, table.nodes
+    W0 = v0 * v0 * np.exp(-2.0 * e * ground.slope(s0, d))
+    J0 = table.J(c, f, e, s0)
+    low, high = np.minimum(s0, end), np.maximum(s0, end)
+    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(c, f, e, low) - J0))
+    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(c, f, e, high) - J0), W0)
+    vertices = table.on_grid(c, f, table.P, table.Q)
+    W = W0[:, None] + 2.0 * g[:, None] * (vertices - J0[:, None])
+    places = np.clip(nodes, low[:, None], high[:, None])
+    W = np.where(nodes <= low[:, None], W_low[:, None], np.where(nodes >= high[:, None], W_high[:, None], W))
+    places = np.concatenate((low[:, None], places, high[:, None]), axis=1)
+    W = np.concatenate((W_low[:, None], W, W_high[:, None]), axis=1)
+    backwards = d < 0
+    places[backwards], W[backwards] = places[backwards, ::-1], W[backwards, ::-1]  # in the order of motion
+    start, finish = places[:, :-1], places[:, 1:]
+    W_start, W_finish = W[:, :-1], W[:, 1:]
+    length = np.abs(finish - start)
+    slope = table.slopes[table.piece(0.5 * (start + finish))]
+    stops = (length > 0.0) & (W_finish <= 0.0)
+    stopped = stops.any(axis=1)
+    first = np.where(stopped, np.argmax(stops, axis=1), length.shape[1])
+    column = np.arange(length.shape[1])
+    travelled = column[None, :] <= first[:, None]
+    travelled &= length > 0.0
+    rows = np.arange(s0.size)
+    at = np.minimum(first, length.shape[1] - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fraction = W_start[rows, at] / (W_start[rows, at] - W_finish[rows, at])
+    s_stop = start[rows, at] + (finish[rows, at] - start[rows, at]) * np.clip(fraction, 0.0, 1.0)
+    W_finish = W_finish.copy()
+    W_finish[rows[stopped], at[stopped]] = 0.0
+    length[rows[stopped], at[stopped]] = np.abs(s_stop - start[rows, at])[stopped]
+    grow = np.exp(2.0 * e[:, None] * slope)
+    v_start = np.sqrt(np.maximum(W_start * grow, 0.0))
+    v_finish = np.sqrt(np.maximum(W_finish * grow, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        times = np.where(travelled & (length > 0.0), 2.0 * length / (v_start + v_finish), 0.0)
+    last = np.where(travelled.any(axis=1), length.shape[1] - 1 - np.argmax(travelled[:, ::-1], axis=1), 0)
+    speed = np.where(stopped, 0.0, np.where(travelled.any(axis=1), v_finish[rows, last], v0))  # v0: no way to go
+    s_event = np.where(stopped, s_stop, end)
+    kind = np.where(stopped, _STOP, _END)
+    squares = np.where(travelled, np.maximum(v_start, v_finish), -np.inf).max(axis=1, initial=-np.inf)
+    normal = np.where(travelled, np.cos(slope), -np.inf).max(axis=1, initial=-np.inf)
+    peaks = {"v": squares, "N_over_W": normal, "amplification": np.where(np.isfinite(normal), 1.0, -np.inf)}
+    return kind, s_event, speed, times.sum(axis=1), peaks
+
+
+# --- the spline --------------------------------------------------------------------------------
+
+
+class _Spline:
+    """The first integral of a group of lanes on one spline reading."""
+
+    def __init__(self, table, s0, v0, d, mu, g, curved):
+        self.table, self.d, self.mu, self.g, self.curved = table, d, mu, g, curved
+        self.e, self.f, self.c = _lane_terms(table, d, mu, curved)
+        self.s0 = s0
+        self.W0 = v0 * v0 * np.exp(-2.0 * self.e * table.quintic(s0))
+        self.J0 = table.J(self.c, self.f, self.e, s0)
+
+    def take(self, rows):
+        """The same for the lanes ``rows`` only."""
+        part = object.__new__(_Spline)
+        part.table, part.curved = self.table, self.curved[rows]
+        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0"):
+            setattr(part, name, getattr(self, name)[rows])
+        part.c = self.c[:, rows]
+        return part
+
+    def W(self, s, exact=False):
+        """``W`` at ``s`` ((lanes,) or (lanes, m))."""
+        J = self.table.J(self.c, self.f, self.e, s, exact)
+        if np.ndim(s) == 1:
+            return self.W0 + 2.0 * self.g * (J - self.J0)
+        return self.W0[:, None] + 2.0 * self.g[:, None] * (J - self.J0[:, None])
+
+    def state(self, s, exact=True):
+        """``v²``, ``N/W`` and ``N/(W cos β)`` at ``s``."""
+        slope, curvature = self.table.geometry(s)
+        e, g, curved = (self.e, self.g, self.curved) if np.ndim(s) == 1 else (
+            self.e[:, None], self.g[:, None], self.curved[:, None])  # fmt: skip
+        v2 = np.maximum(self.W(s, exact), 0.0) * np.exp(2.0 * e * slope)
+        centripetal = np.where(curved, v2 * curvature / g, 0.0)
+        cos = np.cos(slope)
+        return v2, cos + centripetal, 1.0 + centripetal / cos
+
+    def normal(self, s):
+        """``N/W`` at ``s``."""
+        return self.state(s, exact=False)[1]
+
+
+def _spline_legs(table, s0, v0, d, mu, g, curved, end):
+    lanes = _Spline(table, s0, v0, d, mu, g, curved)
+    kind, s_event = _events(lanes, end)
+    W_event = np.where(kind == _STOP, 0.0, lanes.W(s_event))
+    speed = np.sqrt(np.maximum(W_event, 0.0) * np.exp(2.0 * lanes.e * table.quintic(s_event)))
+    duration, peaks = _time_and_peaks(lanes, s_event, kind == _STOP)
+    return kind, s_event, speed, duration, peaks
+
+
+def _events(lanes: _Spline, end):
+    """The first stop or lift-off of each lane before ``end``; else ``end``."""
+    table, d, mu, g, curved = lanes.table, lanes.d, lanes.mu, lanes.g, lanes.curved
+    edges = table.nodes[table.edges]
+    low, high = np.minimum(lanes.s0, end), np.maximum(lanes.s0, end)
+    W_end = lanes.W(end)
+    W_low, W_high = np.where(d > 0, lanes.W0, W_end), np.where(d > 0, W_end, lanes.W0)
+    at_edges = lanes.W0[:, None] + 2.0 * g[:, None] * (
+        table.on_grid(lanes.c, lanes.f, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
+    )
+    W = np.where(edges <= low[:, None], W_low[:, None], np.where(edges >= high[:, None], W_high[:, None], at_edges))
+    places = np.clip(edges, low[:, None], high[:, None])
+    blocks = edges.size - 1
+    order = np.where(d[:, None] > 0, np.arange(blocks), blocks - 1 - np.arange(blocks))  # block per column, in motion
+    forward = d[:, None] > 0
+    rows = np.arange(d.size)[:, None]
+    start = np.where(forward, places[rows, order], places[rows, order + 1])
+    finish = np.where(forward, places[rows, order + 1], places[rows, order])
+    W_start = np.where(forward, W[rows, order], W[rows, order + 1])
+    W_finish = np.where(forward, W[rows, order + 1], W[rows, order])
+    length = np.abs(finish - start)
+    seen_low = np.where(forward, table.beta_low[order], -table.beta_high[order])
+    seen_high = np.where(forward, table.beta_high[order], -table.beta_low[order])
+    friction_angle = np.arctan(mu)[:, None]
+    falling, rising = seen_high <= friction_angle, seen_low >= friction_angle
+    mixed = ~(falling | rising)
+    mu_curved = (mu * curved)[:, None]
+    gain = 2.0 * g[:, None] * length * np.exp(-2.0 * mu_curved * seen_low)
+    slack_down = gain * np.maximum(mu[:, None] - np.sin(seen_low), 0.0)
+    slack_up = gain * np.maximum(np.sin(seen_high), 0.0)
+    moving = length > 0.0
+    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W_start, W_finish) <= slack_down)))
+    largest = (np.maximum(W_start, W_finish) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
+    convex = table.convex[order]
+    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low[order] - largest * convex <= 0.0)
+    pending = stop | lift
+    kind = np.full(d.size, _END)
+    s_event = end.astype(float).copy()
+    undecided = np.ones(d.size, dtype=bool)
+    while True:
+        rows_left = np.flatnonzero(undecided & pending.any(axis=1))
+        if not rows_left.size:
+            break
+        column = np.argmax(pending[rows_left], axis=1)
+        pending[rows_left, column] = False
+        found, where, what = _search(
+            lanes.take(rows_left), order[rows_left, column], start[rows_left, column], finish[rows_left, column],
+            W_start[rows_left, column], W_finish[rows_left, column],
+        )  # fmt: skip
+        chosen = rows_left[found]
+        kind[chosen], s_event[chosen], undecided[chosen] = what[found], where[found], False
+    return kind, s_event
+
+
+def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
+    """The first stop or lift-off in ``[start, finish]`` (in the order of motion) of block ``block``:
+    ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by the Illinois method."""
+    table = lanes.table
+    count = table.edges[block + 1] - table.edges[block]
+    width = int(np.max(count))
+    index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
+    J = table.at_nodes(lanes.c, lanes.f, index)
+    F = table.integrand(lanes.e[:, None], lanes.f[:, None], table.slopes[index])
+    middle = index[:, :-1]
+    J_middle = 0.5 * (J[:, :-1] + J[:, 1:]) + table.step * (F[:, :-1] - F[:, 1:]) / 8.0
+    s_nodes = table.nodes[index]
+    s_middle = 0.5 * (s_nodes[:, :-1] + s_nodes[:, 1:])
+    places = np.empty((block.size, 2 * width + 1))
+    places[:, 0::2], places[:, 1::2] = s_nodes, s_middle
+    Js = np.empty_like(places)
+    Js[:, 0::2], Js[:, 1::2] = J, J_middle
+    slopes = np.empty_like(places)
+    slopes[:, 0::2], slopes[:, 1::2] = table.slopes[index], table.middle_slopes[middle]
+    curvatures = np.empty_like(places)
+    curvatures[:, 0::2], curvatures[:, 1::2] = table.curvatures[index], table.middle_curvatures[middle]
+    forward = lanes.d[:, None] > 0
+    backwards = ~forward[:, 0]
+    for array in (places, Js, slopes, curvatures):
+        array[backwards] = array[backwards, ::-1]
+    # the segment's end as a last sample
+    end_slope, end_curvature = table.geometry(finish)
+    places = np.concatenate((places, finish[:, None]), axis=1)
+    W = lanes.W0[:, None] + 2.0 * lanes.g[:, None] * (Js - lanes.J0[:, None])
+    W = np.concatenate((W, W_finish[:, None]), axis=1)
+    slopes = np.concatenate((slopes, end_slope[:, None]), axis=1)
+    curvatures = np.concatenate((curvatures, end_curvature[:, None]), axis=1)
+    ahead = lanes.d[:, None] * (places - start[:, None])
+    inside = (ahead > 0.0) & (lanes.d[:, None] * (finish[:, None] - places) >= 0.0)
+    v2 = np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * slopes)
+    normal = lanes.g[:, None] * np.cos(slopes) + np.where(lanes.curved[:, None], v2 * curvatures, 0.0)
+    stops, lifts = inside & (W <= 0.0), inside & (normal < 0.0)
+    events = stops | lifts
+    found = events.any(axis=1)
+    rows = np.arange(block.size)
+    first = np.argmax(events, axis=1)
+    previous = np.full(block.size, -1)
+    for column in range(places.shape[1]):  # the last sample inside before the event
+        previous = np.where(inside[:, column] & (column < first), column, previous)
+    left = np.where(previous >= 0, places[rows, np.maximum(previous, 0)], start)
+    right = places[rows, first]
+    what = np.full(block.size, _END)
+    where = right.copy()
+    if found.any():
+        chosen = np.flatnonzero(found)
+        part = lanes.take(chosen)
+        a, b = left[chosen], right[chosen]
+        is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
+        where[chosen] = b
+        what[chosen] = np.where(is_stop, _STOP, _LIFT)
+        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):  # J to ~1e-12 (Hermite)
+            rows = np.flatnonzero(mask)
+            if rows.size:
+                part = lanes.take(chosen[rows])
+                where[chosen[rows]] = _root(lambda s, part=part, function=function: function(part, s), a[rows], b[rows])
+        both = np.flatnonzero(is_stop & is_lift)  # both in one bracket: the lift-off if it comes first
+        if both.size:
+            part = lanes.take(chosen[both])
+            lift = _root(part.normal, a[both], b[both])
+            earlier = part.d * lift < part.d * where[chosen[both]]
+            where[chosen[both]] = np.where(earlier, lift, where[chosen[both]])
+            what[chosen[both]] = np.where(earlier, _LIFT, _STOP)
+    return found, where, what
+
+
+def _root(function, left, right):
+    """The root of ``function`` (> 0 at ``left``, ≤ 0 at ``right``) lane by lane: the Illinois
+    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end."""
+    f_left, f_right = function(left), function(right)
+    side = np.zeros(left.shape)
+    for _ in range(ROOT_STEPS):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            guess = right - f_right * (right - left) / (f_right - f_left)
+        middle = 0.5 * (left + right)
+        guess = np.where(np.isfinite(guess) & (guess > np.minimum(left, right)) & (guess < np.maximum(left, right)),
+                         guess, middle)  # fmt: skip
+        value = function(guess)
+        positive = value > 0.0
+        # keep the bracket; halve the value at the end kept twice in a row (Illinois)
+        f_right = np.where(positive, np.where(side > 0, 0.5 * f_right, f_right), value)
+        f_left = np.where(positive, value, np.where(side < 0, 0.5 * f_left, f_left))
+        left, right = np.where(positive, guess, left), np.where(positive, right, guess)
+        side = np.where(positive, 1.0, -1.0)
+        if np.all(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0)):
+            break
+    return right
+
+
+def _time_and_peaks(lanes: _Spline, s_event, stopped):
+    """``∫ ds / v`` from the start to ``s_event`` and the peaks on the way (module docstring)."""
+    table = lanes.table
+    edges = table.nodes[table.edges]
+    count = s_event.size
+    rows = np.arange(count)
+    low, high = np.minimum(lanes.s0, s_event), np.maximum(lanes.s0, s_event)
+    first = np.searchsorted(edges, low, side="right") + 1
+    last = np.searchsorted(edges, high, side="left") - 2
+    split = first < last
+    total = np.zeros(count)
+    best, place = np.full((3, count), -np.inf), lanes.s0.copy() * np.ones((3, 1))  # v², N/W, N/(W cos β)
+
+    def offer(values, positions, valid):
+        for row, value in enumerate(values):
+            value = np.where(valid, value, -np.inf)
+            column = np.argmax(value, axis=1)
+            better = value[rows, column] > best[row]
+            best[row] = np.where(better, value[rows, column], best[row])
+            place[row] = np.where(better, positions[rows, column], place[row])
+
+    # each end over one to two blocks (the whole leg where it is shorter), a square-root end removed
+    sigma, weights = legendre(END_NODES)
+    ends = ((low, np.where(split, edges[np.clip(first, 0, edges.size - 1)], high)),
+            (np.where(split, edges[np.clip(last, 0, edges.size - 1)], high), high))  # fmt: skip
+    for a, b in ends:
+        span = (b - a)[:, None]
+        s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
+        v2, normal, amplification = lanes.state(s, exact=False)
+        near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
+        if near.any():  # near a stop, W from the stop itself, where it is 0
+            W = 2.0 * lanes.g[:, None] * (lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
+                                          - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None])  # fmt: skip
+            v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
+        total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
+        offer((v2, normal, amplification), s, span > 0.0)
+    # the blocks between, on their shared Gauss nodes: the columns of the lanes' runs of them
+    counts = np.where(split, last - first, 0)
+    if counts.any():
+        inside = np.flatnonzero(counts)
+        part = lanes.take(inside)
+        begin, stop = int(first[inside].min()) * BLOCK_NODES, int(last[inside].max()) * BLOCK_NODES
+        columns = slice(begin, stop)
+        J = table.on_grid(part.c, part.f, table.fixed_P[:, columns], table.fixed_Q[:, columns])
+        node = np.arange(begin, stop)
+        mine = (node >= first[inside][:, None] * BLOCK_NODES) & (node < last[inside][:, None] * BLOCK_NODES)
+        W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])
+        slope = table.fixed_slopes[columns]
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * slope)
+        weights = np.where(mine, table.fixed_weights.ravel()[columns], 0.0)
+        total[inside] += np.sum(weights / np.sqrt(np.where(mine, v2, 1.0)), axis=1)
+        centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures[columns] / part.g[:, None], 0.0)
+        cos = np.cos(slope)
+        positions = np.broadcast_to(table.fixed.ravel()[columns], mine.shape)
+        values = (v2, cos + centripetal, 1.0 + centripetal / cos)
+        for row, value in enumerate(values):
+            value = np.where(mine, value, -np.inf)
+            column = np.argmax(value, axis=1)
+            here = np.arange(inside.size)
+            better = value[here, column] > best[row, inside]
+            best[row, inside] = np.where(better, value[here, column], best[row, inside])
+            place[row, inside] = np.where(better, positions[here, column], place[row, inside])
+    # the leg's ends themselves
+    for s in (lanes.s0, s_event):
+        v2, normal, amplification = lanes.state(s)
+        if s is s_event:
+            v2 = np.where(stopped, 0.0, v2)
+            normal = np.where(stopped, np.cos(table.quintic(s)), normal)
+            amplification = np.where(stopped, 1.0, amplification)
+        offer((v2[:, None], normal[:, None], amplification[:, None]), s[:, None], np.ones((count, 1), dtype=bool))
+    # each peak's best node refined by successive parabolas through it and two points beside it, the three at once
+    three = lanes.take(np.tile(rows, 3))
+    which = np.repeat(np.arange(3), count)
+
+    def quantity(s):
+        return np.stack(three.state(s, exact=False))[which, np.arange(which.size)]
+
+    centre, value = place.ravel(), best.ravel()
+    low3, high3 = np.tile(low, 3), np.tile(high, 3)
+    width = 0.2 * table.step * np.max(np.diff(table.edges))  # about the widest spacing of the nodes
+    for _ in range(PEAK_STEPS):
+        a, b = np.maximum(centre - width, low3), np.minimum(centre + width, high3)
+        fa, fb = quantity(a), quantity(b)
+        ha, hb = centre - a, b - centre
+        with np.errstate(divide="ignore", invalid="ignore"):
+            left, right = (fa - value) / ha, (fb - value) / hb  # the parabola f0 + p x + q x²
+            q = (left + right) / (ha + hb)
+            p = 0.5 * (right - left - q * (hb - ha))
+            vertex = np.clip(centre - p / (2.0 * q), a, b)
+        vertex = np.where((q < 0.0) & np.isfinite(vertex), vertex, centre)
+        found = quantity(vertex)
+        for point, level in ((a, fa), (b, fb), (vertex, found)):
+            better = level > value
+            centre, value = np.where(better, point, centre), np.where(better, level, value)
+        width = width / 16.0
+    refined = value.reshape(3, -1)
+    peaks = {"v": np.sqrt(np.maximum(refined[0], 0.0)), "N_over_W": refined[1], "amplification": refined[2]}
+    return total, peaks
