@@ -64,8 +64,8 @@ def local_client(workers: int):
     closed (its processes ended) when the block ends, however it ends.
 
     The workers' statistical profiler is off (:data:`WORKER_CONFIG`): sampling the stack of a
-    run every 10 ms took a third more time than the run. The scheduler's web server listens on
-    a free port (on Dask's 8787, a second cluster warned that it was taken).
+    run every 10 ms took a third more time than the run. The scheduler serves no web pages
+    (a second cluster on Dask's port 8787 warned that it was taken).
     """
     distributed = require_dask()
     import logging
@@ -74,7 +74,7 @@ def local_client(workers: int):
 
     with dask.config.set(WORKER_CONFIG):
         cluster = distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
         )
     try:
         with distributed.Client(cluster) as client:
