@@ -124,6 +124,7 @@ def main():
     exact_profile_sweep_benchmark()
     batch_benchmark()
     workers_benchmark()
+    workers_benchmark(samples=20_000, rounds=1)  # the runs, not the workers' start, dominate
 
 
 def lockstep_against_scipy(lockstep_run, problems, rounds=3):
@@ -575,7 +576,8 @@ def flow_benchmark(repeats=5):
 def workers_benchmark(samples=4000, rounds=3):
     """issue 22: a 4,000-sample profile study, `runout probabilistic` in one process against two
     (and four, where the machine has the cores) local Dask workers, interleaved; and the size of a
-    chunk's result as it travels (pickled columns)."""
+    chunk's result as it travels (pickled columns). Starting two workers costs about 2.5 s, as much
+    as 4,000 samples take now (0.7 ms each): a larger study shows what the workers add."""
     import pickle
 
     from runout.probabilistic import CHUNK, Plan, run_part
