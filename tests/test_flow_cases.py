@@ -153,6 +153,20 @@ def test_probabilistic_on_a_flow_counts_its_front_and_centre_of_mass():
     assert beyond["com_probability"] == np.count_nonzero(centres > x) / 8
 
 
+def test_probabilistic_command_on_a_flow(tmp_path):
+    """The command (its notes, its samples CSV) on a flow, in one process and on two workers: the same bytes."""
+    uncertain = {"friction.mu": {"dist": "uniform", "low": 0.25, "high": 0.35}}
+    path = tmp_path / "flow.yaml"
+    path.write_text(json.dumps({**changed(flow={"elements": 20}), "uncertain": uncertain}))
+    arguments = ["probabilistic", str(path), "--samples", "6", "--seed", "4", "--format", "json", "--beyond", "300"]
+    result = CliRunner().invoke(main, [*arguments, "--samples-csv", str(tmp_path / "samples.csv")])
+    assert result.exit_code == 0, result.stderr
+    (record,) = json.loads(result.stdout)
+    assert record["stats"]["front_x"]["count"] == 6
+    assert len((tmp_path / "samples.csv").read_text().splitlines()) == 7
+    assert CliRunner().invoke(main, [*arguments, "--workers", "2"]).stdout == result.stdout
+
+
 def test_sweep_on_a_flow_gives_each_value_its_flow():
     """runout.sweep over a flow key against each value's case simulated alone; a refused value in its row."""
     case = runout.case_from_dict(changed(flow={"elements": 40}))

@@ -58,7 +58,10 @@ def say_notes(result, context: str = "") -> None:
 
 
 def say_study_notes(study) -> None:
-    """The samples of a Monte Carlo study that stop beyond the survey, counted in one warning."""
+    """The samples of a Monte Carlo study that stop beyond the survey, counted in one warning (a
+    flow's mass must fit on its survey: none)."""
+    if study.flow:
+        return
     past = np.flatnonzero(study.columns.column("ran_past_profile")).tolist()  # only their cases are looked at
     beyond = [found for found in (_beyond_survey(study.results[row]) for row in past) if found is not None]
     if beyond:
