@@ -62,7 +62,9 @@ def _run(case: Case):
     try:
         problem = case.flow.problem(case.problem)
         if problem.friction.mu == 0.0:
-            return ValueError("a flow without friction (mu = 0) never comes to rest: its run-out is unbounded")
+            return ValueError(
+                "friction.mu: a flow without friction (µ = 0) never comes to rest: its run-out is unbounded"
+            )
         return run_flow(problem)
     except Exception as error:  # noqa: BLE001 - the failure becomes the case's result
         return error

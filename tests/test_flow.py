@@ -150,12 +150,13 @@ def independent_block_errors(ground_step: float | None = None) -> tuple[np.ndarr
 
 def test_k0_every_element_is_the_single_block():
     """Each node stops where the block released at its start stops (the exact first integral), to
-    the integrator's second-order error: halving the step divides it by about four."""
+    the integrator's second-order error: a quarter of the step divides it by about 16 (first order: 4)."""
     errors, run = independent_block_errors()
-    finer, _ = independent_block_errors(ground_step=0.005)
+    finer, _ = independent_block_errors(ground_step=0.0025)
     travel = run.front_s
-    assert errors.max() < 1e-4 * travel  # 4 cm in 960 m at the default step
-    assert errors.max() / finer.max() > 3.0  # second order: 4 in theory
+    assert errors.max() < 1e-5 * travel  # 1.7 mm in 960 m at the default step
+    rms = [np.sqrt(np.mean(e**2)) for e in (errors, finer)]
+    assert rms[0] / rms[1] > 8.0  # 11 measured: the curvature's friction taken over the drift keeps it second order
     assert run.first_overtake is not None  # the upper blocks overtake the lower ones (Figure 7-1)
     when, where = run.first_overtake
     assert 0.0 < when < run.t_stop
@@ -223,3 +224,19 @@ def test_voellmy_flow_slides_at_its_terminal_speed_on_a_plane():
     _, u = snapshots_at(problem, (60.0,))[60.0]
     terminal = math.sqrt(500.0 * 4.0 * (math.sin(math.radians(30.0)) - 0.2 * math.cos(math.radians(30.0))))
     assert_allclose(u[10:-10], terminal, rtol=1e-3)
+
+
+def test_k0_front_on_a_sparse_survey_loses_at_its_corners_what_the_block_loses():
+    """A survey read as planes has corners rounded by small arcs: a step may pass one whole, and the
+    friction of the curvature there (the block's corner rule, v e^{−µ Δβ}) must not be missed. Before
+    it was taken over the drift, the front of K = 0 ran 34 m (5 %) beyond the block from the top;
+    what is left (0.15 %) is the step's first-order error in gravity across a corner."""
+    ground = {"profile": {"points": [[0, 300], [200, 200], [400, 130], [600, 90], [800, 80], [1500, 80]]}}
+    block = runout.case_from_dict({"track": ground, "release": {"x": 10.0}, "friction": {"mu": 0.3}})
+    flow = runout.case_from_dict(
+        {**block.mapping, "model": "flow", "release": {"x": 10.0, "length": 50.0, "thickness": 5.0},
+         "flow": {"earth_pressure": 0.0, "elements": 100}}
+    )  # fmt: skip
+    stop, front = runout.simulate(block).stop[0], runout.simulate(flow).front["x"]
+    assert runout.simulate(block).reading == "polyline"
+    assert abs(front - stop) < 3e-3 * (stop - 10.0)

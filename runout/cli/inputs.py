@@ -50,7 +50,9 @@ def not_for_flows(case: Case) -> CaseError:
     """The error of a ``model: flow`` case given to a command that runs only the block."""
     command = click.get_current_context(silent=True)
     name = f"runout {command.info_name}" if command is not None else "this command"
-    message = f"{name} is not yet for model: flow (runout simulate and runout validate are)"
+    message = (
+        f"{name} is not yet for model: flow (runout simulate, sweep, back-analyse, probabilistic and validate are)"
+    )
     return CaseError(case.source, case.document, "model", message)
 
 

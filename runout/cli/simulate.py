@@ -183,6 +183,8 @@ def simulate(
     table = functools.partial(print_results, wide=wide)
     errors = Errors(options["debug"])
     numbered, count = numbered_cases(cases, errors.report)
+    if method == "exact" and any(case.model == "flow" for _, case in numbered):
+        click.echo("note: --method exact is the block's: a flow runs by its elements (method: lagrangian)", err=True)
     writer = Writer(output_format, table, lambda: template().values(), csv_fields(case for _, case in numbered))
     failures = "raise" if options["debug"] else "return"
     drawn = []

@@ -10,9 +10,11 @@ Numerics. The mass is ``N`` elements between ``N + 1`` nodes that move with the 
 thickness ``h_j = A_j / l_j``, ``l_j`` its length; the nodes carry the speed. A node's mass is half
 of each neighbour's area; the pressure force on it is ``P_{i−1} − P_i`` with ``P_j = ½ K_j n_j h_j²``
 per element (zero outside the mass), the momentum equation integrated over the node's share.
-Time: velocity Verlet (exact for a constant acceleration), the friction applied in each
-half-kick as a projection that cannot reverse a node (a node whose kick is below the friction
-comes to rest, ``|u| = 0`` is a state) and a drag such as Voellmy's implicitly. The step is
+Time: velocity Verlet (exact for a constant acceleration), the friction ``µ g cos β`` applied in
+each half-kick as a projection that cannot reverse a node (a node whose kick is below the friction
+comes to rest, ``|u| = 0`` is a state), a drag such as Voellmy's implicitly, and the curvature's
+share ``µ u² κ`` exactly over each drift, as the factor ``e^{−µ Δβ}`` of the bend passed (a step
+may pass a survey's rounded corner whole: sampled at the nodes, its friction would be missed). The step is
 ``CFL · l / (c + |Δu|)`` with ``c = √(K n h)`` (and no element may close within a step), and at
 most ``GROUND_STEP · √(ℓ / g)`` for the ground's own length scale ``ℓ``. With ``K = 0`` there is
 no pressure: each node moves as the lecture's single block from where it started.
@@ -108,6 +110,14 @@ class FlowGround:
         if not self.curvature:
             return slope, np.zeros_like(slope)
         return slope, np.where(on, self.track.curvature(inside), 0.0)
+
+    def bend(self, s: np.ndarray) -> np.ndarray:
+        """The slope [rad] whose change along the ground is the curvature's ``−∫κ ds``: the track's
+        own, held at the foot's beyond it (a plane's foot is no bend for the block either); 0 with
+        the curvature term switched off."""
+        if not self.curvature:
+            return np.zeros_like(s)
+        return self.track.slope(np.minimum(s, self._end) if math.isfinite(self._end) else s)
 
     def position(self, s):
         s = np.asarray(s, dtype=float)
@@ -213,8 +223,7 @@ class _Forces:
         else:
             slope, curvature = self.ground.geometry(s)
         g = self.g
-        node_slope, node_curvature = slope[:n_nodes], curvature[:n_nodes]
-        normal = np.maximum(g * np.cos(node_slope) + u * u * node_curvature, 0.0)  # SPEC §4.1; no lift-off
+        node_slope = slope[:n_nodes]
         driving = g * np.sin(node_slope)
         lengths = np.diff(s)
         if self.pressure:
@@ -226,14 +235,25 @@ class _Forces:
             p = p + h * closing * (VISCOSITY_QUADRATIC * closing - VISCOSITY_LINEAR * np.sqrt(k * element_normal * h))
             force = np.concatenate(([0.0], p)) - np.concatenate((p, [0.0]))
             driving = driving + force / self.mass
-        resist = self.mu * normal
+        resist = self.mu * g * np.cos(node_slope)  # the u² κ part of µ n: exactly, in the drift (_bent)
         if self.drag:
             spans = np.abs(np.concatenate(([0.0], lengths)) + np.concatenate((lengths, [0.0])))
             h_node = 2.0 * self.share / spans  # the node's share of mass over its share of length
             drag = self.drag / h_node
         else:
             drag = None
-        return driving, resist, drag, normal
+        return driving, resist, drag
+
+
+def _bent(u, bend, bend_new, mu, friction, dt):
+    """The speeds after a drift over a bend of the ground from ``bend`` to ``bend_new`` (the slopes
+    of :meth:`FlowGround.bend`), the curvature's share ``µ u² κ`` of the friction taken exactly:
+    along the motion d|u|/ds = −µ κ |u| and κ ds = −dβ, so |u| e^{−µ (β − β_new) sign u}, the corner
+    rule of the block whatever the step (a step may pass a survey's rounded corner whole). Over a
+    convex bend it gives back at most the step's friction ``µ g cos β dt`` (n ≥ 0: no lift-off)."""
+    speed = np.abs(u)
+    bent = np.minimum(speed * np.exp(-mu * np.sign(u) * (bend - bend_new)), speed + dt * friction)
+    return np.sign(u) * bent
 
 
 def _kick(u, driving, resist, drag, half):
@@ -291,7 +311,8 @@ def run_flow(
     if sink is not None:
         sink(0.0, s.copy(), u.copy())
         next_sample = every
-    driving, resist, drag, _ = forces(s, u, k)
+    driving, resist, drag = forces(s, u, k)
+    bend = problem.ground.bend(s)
     previous_dt, most_steps = 0.0, max(MIN_STEPS, STEPS_PER_ELEMENT * areas.size)
     v_max = abs(problem.release_speed)
     v_front_max = v_max
@@ -312,8 +333,13 @@ def run_flow(
                 break
         half, previous_dt = 0.5 * dt, dt
         u_half = _kick(u, driving, resist, drag, half)
-        s_new = s + dt * u_half
-        driving, resist, drag, _ = forces(s_new, u_half, k)
+        # the drift at the mean of the speeds before and after the bend (predicted by a plain drift):
+        # the bend acts all along the drift, and the step stays second order
+        bent = _bent(u_half, bend, problem.ground.bend(s + dt * u_half), forces.mu, resist, dt)
+        s_new = s + half * (u_half + bent)
+        bend_new, friction = problem.ground.bend(s_new), resist
+        driving, resist, drag = forces(s_new, u_half, k)
+        u_half = _bent(u_half, bend, bend_new, forces.mu, 0.5 * (friction + resist), dt)
         u_new = _kick(u_half, driving, resist, drag, half)
         if overtaking and first_overtake is None:
             new_lengths = np.diff(s_new)
@@ -333,7 +359,7 @@ def run_flow(
                 theta = (next_sample - t) / dt
                 sink(next_sample, _hermite(s, s_new, u, u_new, dt, theta), u + theta * (u_new - u))
                 next_sample += every
-        s, u = s_new, u_new
+        s, u, bend = s_new, u_new, bend_new
         t += dt
         steps += 1
         moved = True
