@@ -26,7 +26,8 @@ TARGET_OPTIONS = {
 SYMBOLS = {"mu": "µ", "xi": "ξ m/s²"}
 
 
-def columns(parameter: str):
+def _fitted(parameter: str) -> list:
+    """The first columns of either table: the case, its target and the value that fits it."""
     return [
         ("case", "name", None),
         ("observed", "observed_kind", None),
@@ -34,6 +35,12 @@ def columns(parameter: str):
         (SYMBOLS[parameter], parameter, 7),
         ("residual", "residual", 2),
         ("motion", "motion", None),
+    ]
+
+
+def columns(parameter: str):
+    return [
+        *_fitted(parameter),
         ("L m", "L", 6),
         ("past foot m", "past_foot", 6),
         ("stop x m", "stop_x", 6),
@@ -46,12 +53,7 @@ def columns(parameter: str):
 def flow_columns(parameter: str):
     """A flow's table: the front and the centre of mass of the run that fits."""
     return [
-        ("case", "name", None),
-        ("observed", "observed_kind", None),
-        ("target", "observed_value", 6),
-        (SYMBOLS[parameter], parameter, 7),
-        ("residual", "residual", 2),
-        ("motion", "motion", None),
+        *_fitted(parameter),
         ("L_front m", "L_front", 6),
         ("front x m", "front_x", 6),
         ("L_com m", "L_com", 6),
