@@ -22,6 +22,9 @@ IN_FLIGHT = 2
 
 #: Dask's configuration of the local workers (and what docs/cluster.md advises for a cluster's).
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+#: The environment Dask sets in a worker process before it starts, changed: glibc's own threshold
+#: for trimming freed memory (Dask's 64 kB made the runs' many small arrays 1.5–1.8× slower).
+SPAWN_ENVIRON = {"MALLOC_TRIM_THRESHOLD_": None}
 
 
 class DaskUnavailable(ImportError):
@@ -64,7 +67,8 @@ def local_client(workers: int):
     closed (its processes ended) when the block ends, however it ends.
 
     The workers' statistical profiler is off (:data:`WORKER_CONFIG`): sampling the stack of a
-    run every 10 ms took a third more time than the run. The scheduler serves no web pages
+    run every 10 ms took a third more time than the run; and they trim freed memory as glibc does
+    (:data:`SPAWN_ENVIRON`). The scheduler serves no web pages
     (a second cluster on Dask's port 8787 warned that it was taken).
     """
     distributed = require_dask()
@@ -72,7 +76,8 @@ def local_client(workers: int):
 
     import dask
 
-    with dask.config.set(WORKER_CONFIG):
+    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SPAWN_ENVIRON}
+    with dask.config.set({**WORKER_CONFIG, "distributed.nanny.pre-spawn-environ": environ}):
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
         )
