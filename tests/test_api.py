@@ -37,8 +37,9 @@ def test_simulate_of_the_bundled_cases_equals_the_command_line_json(method):
     cases = [case for path in CASES for case in runout.read_cases(path)]
     results = runout.simulate(cases, method=method, errors="return")
     refused = [str(item) for item in results if isinstance(item, runout.SimulationError)]
-    errors = [line for line in cli.stderr.splitlines() if not line.startswith("warning: ")]
+    errors = [line for line in cli.stderr.splitlines() if not line.startswith(("warning: ", "note: "))]
     assert errors == [f"error: {message}" for message in refused]
+    assert ("note: --method exact is the block's" in cli.stderr) == (method == "exact")  # the bundled flows
     assert cli.exit_code == (1 if refused else 0)
     assert all("--method exact" in message for message in refused)
     assert bool(refused) == (method == "exact")
