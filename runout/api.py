@@ -222,21 +222,10 @@ def _sweep(template: Case, cases: list, method: str, tol: float, errors: str, pr
 def sweep_batch(template: Case, method: str, tol: float, items: list) -> RunColumns:
     """The runs of a batch of a sweep's cases as columns, a value the case refused (its
     :class:`CaseError`, the row's case ``template``) in its row (what a worker runs)."""
-    solvable = [item for item in items if not isinstance(item, CaseError)]
-    flow = template.model == "flow"
-    if not solvable:
-        runs = iter([])
-    elif flow:
-        runs = iter(MODELS["flow"].runs(solvable))
-    else:
-        runs = iter(BLOCK.runs([item.problem for item in solvable], method, Settings(tolerance=tol)))
+    model, solvable = MODELS[template.model], [item for item in items if not isinstance(item, CaseError)]
+    runs = iter(model.runs(solvable, method, Settings(tolerance=tol)) if solvable else [])
     every = [item if isinstance(item, CaseError) else next(runs) for item in items]
-    rows = [template if isinstance(item, CaseError) else item for item in items]
-    if flow:
-        from .flow_model import flow_columns
-
-        return flow_columns(rows, every)
-    return RunColumns.of_runs(rows, every)
+    return model.columns([template if isinstance(item, CaseError) else item for item in items], every)
 
 
 class UnknownKey(CaseError):

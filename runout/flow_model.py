@@ -49,12 +49,15 @@ class FlowSlide:
     methods = ("lagrangian",)
 
     def solve(self, cases: Sequence[Case], method: str, settings: Settings) -> RunColumns:
-        return flow_columns(cases, self.runs(cases))
+        return self.columns(cases, self.runs(cases, method, settings))
 
-    def runs(self, cases: Sequence[Case]) -> list:
+    def runs(self, cases: Sequence[Case], method: str = "lagrangian", settings: Settings | None = None) -> list:
         """The flows of ``cases`` in order (a :class:`~.physics.flow.FlowRun` each), an exception in
-        place of one that failed."""
+        place of one that failed; the elements' own integrator, whatever ``method`` and ``settings``."""
         return [_run(case) for case in cases]
+
+    def columns(self, cases: Sequence[Case], runs: list) -> RunColumns:
+        return flow_columns(cases, runs)
 
 
 def _run(case: Case):
@@ -151,9 +154,9 @@ def _block_from(case: Case, distance: float) -> dict:
     except ValueError:
         return {}
     block = MODELS["block"]
-    run = block.runs([problem], "exact", Settings())[0] if _has_exact(problem) else None
+    run = block.problem_runs([problem], "exact", Settings())[0] if _has_exact(problem) else None
     if run is None or isinstance(run, Exception):  # no first integral, or one it refuses (a reversal)
-        run = block.runs([problem], "curvature", Settings())[0]
+        run = block.problem_runs([problem], "curvature", Settings())[0]
     if isinstance(run, Exception) or run.stop is None:
         return {}
     return {"block_x": run.stop[0], "block_z": run.stop[1], "block_L": run.L, "block_H_over_L": _nan(run.H_over_L)}

@@ -28,7 +28,16 @@ class Model(Protocol):
     methods: tuple[str, ...]  #: the ``--method`` values it takes; the first is its default
 
     def solve(self, cases: Sequence[Case], method: str, settings: Settings) -> RunColumns:
-        """The runs of ``cases`` in order, each failure in its row."""
+        """The runs of ``cases`` in order, each failure in its row: ``columns(cases, runs(…))``."""
+        ...
+
+    def runs(self, cases: Sequence[Case], method: str, settings: Settings) -> list:
+        """The model's result objects of ``cases`` in order, an exception in place of one that failed."""
+        ...
+
+    def columns(self, cases: Sequence[Case], runs: list) -> RunColumns:
+        """The columns of ``runs`` of ``cases``; a run may be an exception, a refused value's
+        :class:`~.cases.CaseError` among them (its row's case the one refused)."""
         ...
 
 
@@ -44,9 +53,15 @@ class SlidingBlock:
     methods = ("curvature", "exact")
 
     def solve(self, cases: Sequence[Case], method: str, settings: Settings) -> RunColumns:
-        return RunColumns.of_runs(cases, self.runs([case.problem for case in cases], method, settings))
+        return self.columns(cases, self.runs(cases, method, settings))
 
-    def runs(self, problems, method: str, settings: Settings) -> list:
+    def runs(self, cases: Sequence[Case], method: str, settings: Settings) -> list:
+        return self.problem_runs([case.problem for case in cases], method, settings)
+
+    def columns(self, cases: Sequence[Case], runs: list) -> RunColumns:
+        return RunColumns.of_runs(cases, runs)
+
+    def problem_runs(self, problems, method: str, settings: Settings) -> list:
         """The model's result objects of ``problems`` in order (a :class:`~.physics.runout.Runout`
         each), an exception in place of one that failed."""
         if method == "curvature":
