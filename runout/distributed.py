@@ -11,6 +11,7 @@ imports Dask until a client is asked for: a call without one runs as it always d
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 
@@ -22,6 +23,11 @@ IN_FLIGHT = 2
 
 #: Dask's configuration of the local workers (and what docs/cluster.md advises for a cluster's).
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+#: How the local workers start: forked from this process on Linux, which has by then imported and
+#: read what the runs need (two workers up in 0.27 s; a fresh interpreter importing Dask, numpy,
+#: scipy and runout took 0.8 s); spawned elsewhere (fork is unsafe on macOS). A worker Dask starts
+#: again after one died is spawned (the default), as this process is busy by then.
+START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 #: The environment Dask sets in a worker process before it starts, changed: glibc's own threshold
 #: for trimming freed memory (Dask's 64 kB made the runs' many small arrays 1.5–1.8× slower).
 SPAWN_ENVIRON = {"MALLOC_TRIM_THRESHOLD_": None}
@@ -66,9 +72,10 @@ def local_client(workers: int):
     """A client of a :class:`distributed.LocalCluster` of ``workers`` processes of one thread each,
     closed (its processes ended) when the block ends, however it ends.
 
-    The workers' statistical profiler is off (:data:`WORKER_CONFIG`): sampling the stack of a
-    run every 10 ms took a third more time than the run; and they trim freed memory as glibc does
-    (:data:`SPAWN_ENVIRON`). The scheduler serves no web pages
+    The workers start as :data:`START_METHOD` says, so call this before other threads of the
+    process start (a progress bar's). Their statistical profiler is off (:data:`WORKER_CONFIG`):
+    sampling the stack of a run every 10 ms took a third more time than the run; and spawned
+    workers trim freed memory as glibc does (:data:`SPAWN_ENVIRON`). The scheduler serves no web pages
     (a second cluster on Dask's port 8787 warned that it was taken).
     """
     distributed = require_dask()
@@ -77,7 +84,8 @@ def local_client(workers: int):
     import dask
 
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SPAWN_ENVIRON}
-    with dask.config.set({**WORKER_CONFIG, "distributed.nanny.pre-spawn-environ": environ}):
+    starting = {"distributed.worker.multiprocessing-method": START_METHOD, "distributed.nanny.pre-spawn-environ": environ}
+    with dask.config.set({**WORKER_CONFIG, **starting}):
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
         )

@@ -217,3 +217,54 @@ def test_workers_and_dask_together_are_refused():
     assert result.exit_code == 2 and "give --workers or --dask, not both" in result.stderr
     result = invoke("simulate", SPIRAL, "--workers", 0)
     assert result.exit_code == 2 and "--workers" in result.stderr
+
+
+def _die_once(marker: str, chunk: list) -> list:
+    """The chunk doubled, in a worker that dies (its process ends) the first time a chunk holding 5 comes."""
+    if 5 in chunk and not os.path.exists(marker):
+        Path(marker).touch()
+        os._exit(1)
+    return [2 * item for item in chunk]
+
+
+def test_a_worker_that_dies_costs_its_chunk_a_retry_and_no_result(tmp_path):
+    """Local workers are forked (on Linux) from this process; the one Dask starts again after a
+    death is spawned, and runs the lost chunk again."""
+    import functools
+
+    from runout.distributed import local_client, ordered
+
+    marker = str(tmp_path / "died")
+    with local_client(2) as client:
+        chunks = [list(range(start, start + 4)) for start in range(0, 40, 4)]
+        found = [item for chunk in ordered(functools.partial(_die_once, marker), chunks, client) for item in chunk]
+        assert found == [2 * item for item in range(40)]
+        assert os.path.exists(marker)  # a worker died
+        client.wait_for_workers(2, timeout=30)  # and another takes its place
+
+
+def test_ctrl_c_stops_the_local_workers(tmp_path):
+    import signal
+
+    import psutil
+
+    case = tmp_path / "slow.yaml"
+    case.write_text(
+        f"track: {{profile: {{points: {PROFILE}}}}}\nrelease: {{x: 10.0}}\nfriction: {{mu: 0.3}}\n"
+        "uncertain: {friction.mu: {dist: uniform, low: 0.2, high: 0.4}}\n"
+    )
+    command = [str(Path(sys.executable).with_name("runout")), "probabilistic", str(case), "--samples", "10000000"]
+    process = subprocess.Popen([*command, "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    parent = psutil.Process(process.pid)
+    deadline = time.monotonic() + 60
+    while len(parent.children(recursive=True)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(1.0)  # the workers at their chunks
+    workers = parent.children(recursive=True)
+    assert len(workers) >= 2
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode != 0
+    assert "Traceback" not in stderr
+    gone, alive = psutil.wait_procs(workers, timeout=15)
+    assert alive == []

@@ -159,9 +159,9 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     writer = Writer(output_format, table, lambda: sweep_row(param, 0.0, template()))
     errors, figures = Errors(), []
     for item in valid_cases([case], errors.report, flows=True):
-        rows = []
+        rows, runner = [], client()  # the workers started before the bar's thread
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
-            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance, client()):
+            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance, runner):
                 rows.append(row)
                 writer.write(row)
         if plot_path and item.model == "flow":

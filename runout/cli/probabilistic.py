@@ -145,9 +145,10 @@ def probabilistic(
     writer = Writer(output_format, print_study)
     errors, studies = Errors(), []
     for item in valid_cases([case], errors.report, flows=True):
+        runner = client()  # the workers started before the bar's thread
         try:
             with progress(f"sampling {item.name}", total=samples) as advance:
-                study = monte_carlo(item, samples, seed, lhs, method, tol, progress=advance, client=client())
+                study = monte_carlo(item, samples, seed, lhs, method, tol, progress=advance, client=runner)
         except StudyError as error:
             errors.report(f"{where(item)}: {error}")
             continue

@@ -188,8 +188,8 @@ def simulate(
     writer = Writer(output_format, table, lambda: template().values(), csv_fields(case for _, case in numbered))
     failures = "raise" if options["debug"] else "return"
     drawn = []
+    runner = client() if numbered else None  # no workers started for no case; before the bar's thread
     with progress("simulating", total=len(numbered)) as advance:
-        runner = client() if numbered else None  # no workers started for no case
         results = simulate_iter([case for _, case in numbered], method, tol, failures, runner, advance)
         for (number, _), item in zip(numbered, results):
             if isinstance(item, SimulationError):
