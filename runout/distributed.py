@@ -84,8 +84,8 @@ def local_client(workers: int):
     import dask
 
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SPAWN_ENVIRON}
-    starting = {"distributed.worker.multiprocessing-method": START_METHOD, "distributed.nanny.pre-spawn-environ": environ}
-    with dask.config.set({**WORKER_CONFIG, **starting}):
+    start = {"distributed.worker.multiprocessing-method": START_METHOD, "distributed.nanny.pre-spawn-environ": environ}
+    with dask.config.set({**WORKER_CONFIG, **start}):
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
         )
