@@ -573,11 +573,33 @@ def flow_benchmark(repeats=5):
           f" P(front beyond 500 m) = {study.exceedance(500.0)[0]:.2f})")  # fmt: skip
 
 
+DASK_START = """
+import time
+start = time.perf_counter()
+import distributed
+imported = time.perf_counter()
+from runout.distributed import local_client
+with local_client(2) as client:
+    client.submit(int, 1).result()
+    up = time.perf_counter()
+print(imported - start, up - imported, time.perf_counter() - up)
+"""
+
+
+def dask_start_seconds(repeats=3):
+    """What the workers cost whatever they run, in a fresh process (medians): importing
+    dask.distributed, starting two local workers (and running a first task), ending them."""
+    runs = [subprocess.run([sys.executable, "-c", DASK_START], capture_output=True, text=True, check=True).stdout
+            for _ in range(repeats)]  # fmt: skip
+    return [statistics.median(float(run.split()[index]) for run in runs) for index in range(3)]
+
+
 def workers_benchmark(samples=4000, rounds=3):
     """issue 22: a 4,000-sample profile study, `runout probabilistic` in one process against two
-    (and four, where the machine has the cores) local Dask workers, interleaved; and the size of a
-    chunk's result as it travels (pickled columns). Starting two workers costs about 2.5 s, as much
-    as 4,000 samples take now (0.7 ms each): a larger study shows what the workers add."""
+    (and four, where the machine has the cores) local Dask workers, interleaved; what the workers
+    cost whatever they run; and the size of a chunk's result as it travels (pickled columns).
+    With samples at 0.6 ms, 4,000 of them take about as long as the process's own start and
+    reading and Dask's: a larger study shows what the workers add."""
     import pickle
 
     from runout.probabilistic import CHUNK, Plan, run_part
@@ -603,6 +625,9 @@ def workers_benchmark(samples=4000, rounds=3):
     for count in counts:
         median = statistics.median(times[count])
         print(f"--workers {count}: {median:6.2f} s, {one / median:4.2f}x one process (target for 2: at least 1.4x)")
+    imported, up, down = dask_start_seconds()
+    print(f"whatever they run: importing dask.distributed {imported:.2f} s, starting two local workers {up:.2f} s,"
+          f" ending them {down:.2f} s (medians of 3, fresh processes)")  # fmt: skip
     print(
         f"a chunk's result pickled: {len(pickle.dumps(columns)) / len(columns):.0f} bytes a run ({len(columns)} runs)"
     )

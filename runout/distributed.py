@@ -20,6 +20,7 @@ INSTALL_HINT = "pip install 'runout[dask]'"
 CONNECT_TIMEOUT = 5.0
 #: Chunks in flight (running, queued, or done and waiting for those before them) per worker thread.
 IN_FLIGHT = 2
+_END = object()  #: what follows the last chunk
 
 #: Dask's configuration of the local workers (and what docs/cluster.md advises for a cluster's).
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
@@ -76,7 +77,9 @@ def local_client(workers: int):
     process start (a progress bar's). Their statistical profiler is off (:data:`WORKER_CONFIG`):
     sampling the stack of a run every 10 ms took a third more time than the run; and spawned
     workers trim freed memory as glibc does (:data:`SPAWN_ENVIRON`). The scheduler serves no web pages
-    (a second cluster on Dask's port 8787 warned that it was taken).
+    (a second cluster on Dask's port 8787 warned that it was taken), and Dask logs nothing short of
+    critical: a run's failure is its own error line, and a worker's heartbeat cut off by Ctrl-C
+    printed a traceback.
     """
     distributed = require_dask()
     import logging
@@ -87,13 +90,24 @@ def local_client(workers: int):
     start = {"distributed.worker.multiprocessing-method": START_METHOD, "distributed.nanny.pre-spawn-environ": environ}
     with dask.config.set({**WORKER_CONFIG, **start}):
         cluster = distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
-        )
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+            silence_logs=logging.CRITICAL,
+        )  # fmt: skip
     try:
         with distributed.Client(cluster) as client:
+            client.run(_one_thread_per_pool)
             yield client
     finally:
         cluster.close()
+
+
+def _one_thread_per_pool() -> None:
+    """The native thread pools of this process (OpenBLAS) limited to one thread: what Dask's
+    environment gives a spawned worker. A forked one has this process's pool (a thread a core),
+    and two such workers on two cores made the exact method's table products 1.5–2× slower."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
 
 
 def slots(client) -> int:
@@ -137,17 +151,21 @@ def _on_workers(function: Callable, chunks: Iterator, client, progress) -> Itera
     limit = IN_FLIGHT * slots(client)
     running, done, completed = {}, {}, as_completed()  # future → (number, size); number → future
     submitted = returned = 0
+    sent_all = False
     try:
         while True:
-            while len(running) + len(done) < limit and (chunk := next(chunks, None)) is not None:
-                future = client.submit(function, chunk, pure=False)
-                running[future], submitted = (submitted, len(chunk)), submitted + 1
-                completed.add(future)
+            while not sent_all and len(running) + len(done) < limit:
+                chunk = next(chunks, _END)
+                sent_all = chunk is _END
+                if not sent_all:
+                    future = client.submit(function, chunk, pure=False)
+                    running[future], submitted = (submitted, len(chunk)), submitted + 1
+                    completed.add(future)
             while returned in done:
                 yield done.pop(returned).result()  # the chunk's exception, if it raised one
                 returned += 1
-            if not running:
-                if not done:
+            if not running:  # every chunk sent has been given back
+                if sent_all:
                     return
                 continue
             future = next(completed)

@@ -265,6 +265,68 @@ def test_ctrl_c_stops_the_local_workers(tmp_path):
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=30)
     assert process.returncode != 0
-    assert "Traceback" not in stderr
+    assert "Traceback" not in stderr, stderr
     gone, alive = psutil.wait_procs(workers, timeout=15)
     assert alive == []
+
+
+def test_local_workers_keep_one_native_thread_each():
+    """Forked workers inherit this process's OpenBLAS pool, a thread a core: two of them on two
+    cores made the exact method 1.5–2× slower. Each is limited to one thread, as a spawned one is."""
+    from threadpoolctl import threadpool_info
+
+    from runout.distributed import local_client
+
+    with local_client(2) as client:
+        pools = client.run(threadpool_info)
+    assert len(pools) == 2
+    assert all(pool["num_threads"] == 1 for worker in pools.values() for pool in worker)
+    assert any(pool["internal_api"] == "openblas" for worker in pools.values() for pool in worker)
+
+
+class _Finished:
+    """A chunk's result, ready (a stand-in for a Dask future)."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def result(self):
+        return self.value
+
+
+class _LastFirst:
+    """A stand-in for ``distributed.as_completed`` giving the newest future first: the chunk
+    sent first is the last of those in flight to be done (a slow chunk, a worker lost)."""
+
+    def __init__(self):
+        self.futures = []
+
+    def add(self, future):
+        self.futures.append(future)
+
+    def __next__(self):
+        return self.futures.pop()
+
+
+class _Client:
+    """A stand-in for a client of two workers, doing each chunk as it is sent."""
+
+    def nthreads(self):
+        return {"a": 1, "b": 1}
+
+    def submit(self, function, chunk, pure):
+        return _Finished(function(chunk))
+
+    def cancel(self, futures):
+        pass
+
+
+def test_chunks_done_in_any_order_come_back_in_order_and_none_is_lost(monkeypatch):
+    """Every chunk in flight done at once, the first last: the chunks not yet sent must still be
+    sent (they were not: a slow first chunk ended the call early, silently, with the results so far)."""
+    from runout.distributed import ordered
+
+    monkeypatch.setattr(distributed, "as_completed", _LastFirst)
+    chunks = [list(range(start, start + 4)) for start in range(0, 40, 4)]
+    found = [item for chunk in ordered(lambda chunk: [2 * item for item in chunk], chunks, _Client()) for item in chunk]
+    assert found == [2 * item for item in range(40)]
