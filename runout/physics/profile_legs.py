@@ -268,21 +268,21 @@ def _window(ground, lanes, s0, d, curved):
 
 
 def _lane_terms(table, d, mu, curved):
+    """The lanes' exponents ``e``, friction signs ``f`` and weights of the tables' rows (:mod:`.profile_tables`)."""
     e, f = d * mu * curved, d * mu
-    c = table.coefficients(e, table.terms(e))
-    return e, f, c
+    return e, f, table.weights(table.coefficients(e, table.terms(e)), f)
 
 
 def _plane_legs(table, s0, v0, d, mu, g, curved, end):
     """Legs on planes, exactly: ``W`` linear on each plane."""
-    e, f, c = _lane_terms(table, d, mu, curved)
+    e, f, weights = _lane_terms(table, d, mu, curved)
     ground, nodes = table.ground, table.nodes
     W0 = v0 * v0 * np.exp(-2.0 * e * ground.slope(s0, d))
-    J0 = table.J(c, f, e, s0)
+    J0 = table.J(weights, e, f, s0)
     low, high = np.minimum(s0, end), np.maximum(s0, end)
-    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(c, f, e, low) - J0))
-    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(c, f, e, high) - J0), W0)
-    vertices = table.on_grid(c, f, table.P, table.Q)
+    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(weights, e, f, low) - J0))
+    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(weights, e, f, high) - J0), W0)
+    vertices = table.on_grid(weights, table.P, table.Q)
     W = W0[:, None] + 2.0 * g[:, None] * (vertices - J0[:, None])
     places = np.clip(nodes, low[:, None], high[:, None])
     W = np.where(nodes <= low[:, None], W_low[:, None], np.where(nodes >= high[:, None], W_high[:, None], W))
@@ -331,23 +331,26 @@ class _Spline:
 
     def __init__(self, table, s0, v0, d, mu, g, curved):
         self.table, self.d, self.mu, self.g, self.curved = table, d, mu, g, curved
-        self.e, self.f, self.c = _lane_terms(table, d, mu, curved)
+        self.e, self.f, self.weights = _lane_terms(table, d, mu, curved)
         self.s0 = s0
         self.W0 = v0 * v0 * np.exp(-2.0 * self.e * table.quintic(s0))
-        self.J0 = table.J(self.c, self.f, self.e, s0)
+        self.J0 = self.J(s0)
 
     def take(self, rows):
         """The same for the lanes ``rows`` only."""
         part = object.__new__(_Spline)
         part.table, part.curved = self.table, self.curved[rows]
-        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0"):
+        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0", "weights"):
             setattr(part, name, getattr(self, name)[rows])
-        part.c = self.c[:, rows]
         return part
+
+    def J(self, s, exact=True):
+        """``J`` at ``s`` ((lanes,) or (lanes, m)): :meth:`.profile_tables.GroundTable.J`."""
+        return self.table.J(self.weights, self.e, self.f, s, exact)
 
     def W(self, s, exact=False):
         """``W`` at ``s`` ((lanes,) or (lanes, m))."""
-        J = self.table.J(self.c, self.f, self.e, s, exact)
+        J = self.J(s, exact)
         if np.ndim(s) == 1:
             return self.W0 + 2.0 * self.g * (J - self.J0)
         return self.W0[:, None] + 2.0 * self.g[:, None] * (J - self.J0[:, None])
@@ -384,7 +387,7 @@ def _events(lanes: _Spline, end):
     W_end = lanes.W(end)
     W_low, W_high = np.where(d > 0, lanes.W0, W_end), np.where(d > 0, W_end, lanes.W0)
     at_edges = lanes.W0[:, None] + 2.0 * g[:, None] * (
-        table.on_grid(lanes.c, lanes.f, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
+        table.on_grid(lanes.weights, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
     )
     W = np.where(edges <= low[:, None], W_low[:, None], np.where(edges >= high[:, None], W_high[:, None], at_edges))
     places = np.clip(edges, low[:, None], high[:, None])
@@ -437,8 +440,8 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
     count = table.edges[block + 1] - table.edges[block]
     width = int(np.max(count))
     index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
-    J = table.at_nodes(lanes.c, lanes.f, index)
-    F = table.integrand(lanes.e[:, None], lanes.f[:, None], table.slopes[index])
+    J = table.at_nodes(lanes.weights, index)
+    F = table.integrand_at(lanes.e[:, None], lanes.f[:, None], index)
     middle = index[:, :-1]
     J_middle = 0.5 * (J[:, :-1] + J[:, 1:]) + table.step * (F[:, :-1] - F[:, 1:]) / 8.0
     s_nodes = table.nodes[index]
@@ -554,8 +557,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         v2, normal, amplification = lanes.state(s, exact=False)
         near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
         if near.any():  # near a stop, W from the stop itself, where it is 0
-            W = 2.0 * lanes.g[:, None] * (lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
-                                          - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None])  # fmt: skip
+            W = 2.0 * lanes.g[:, None] * (lanes.J(s, exact=False) - lanes.J(s_event)[:, None])
             v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
         total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
         offer((v2, normal, amplification), s, span > 0.0)
@@ -566,7 +568,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         part = lanes.take(inside)
         begin, stop = int(first[inside].min()) * BLOCK_NODES, int(last[inside].max()) * BLOCK_NODES
         columns = slice(begin, stop)
-        J = table.on_grid(part.c, part.f, table.fixed_P[:, columns], table.fixed_Q[:, columns])
+        J = table.on_grid(part.weights, table.fixed_P[:, columns], table.fixed_Q[:, columns])
         node = np.arange(begin, stop)
         mine = (node >= first[inside][:, None] * BLOCK_NODES) & (node < last[inside][:, None] * BLOCK_NODES)
         W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])

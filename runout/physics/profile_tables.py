@@ -28,7 +28,7 @@ nodes on its uniform grid in ``s``, Gauss–Legendre on each quintic piece).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache, cached_property, lru_cache
 
 import numpy as np
@@ -90,6 +90,7 @@ class GroundTable:
     fixed_curvatures: np.ndarray
     middle_slopes: np.ndarray  #: spline: β at the middle of each piece
     middle_curvatures: np.ndarray  #: spline: κ there
+    by_terms: dict = field(default_factory=dict, repr=False)  #: :meth:`rows` by their count of terms, once asked
 
     @property
     def step(self) -> float:
@@ -122,31 +123,51 @@ class GroundTable:
         c[1:] *= 2.0
         return c
 
+    @staticmethod
+    def weights(c, f) -> np.ndarray:
+        """Each lane's weights of the tables' rows, ``(c_k, −f c_k)`` side by side: (lanes, 2 terms)."""
+        return np.concatenate((c.T, -f[:, None] * c.T), axis=1)
+
     # --- J ------------------------------------------------------------------------------------
 
-    @cached_property
-    def rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """``P`` and ``Q`` node by node, (nodes, TERMS): a lane's look-up is one contiguous row."""
-        return np.ascontiguousarray(self.P.T), np.ascontiguousarray(self.Q.T)
+    def rows(self, terms: int) -> np.ndarray:
+        """``P`` and ``Q`` node by node, their first ``terms`` side by side, (nodes, 2 terms): a lane's
+        look-up is one contiguous row, ``J`` its dot product with the lane's :meth:`weights`."""
+        if terms not in self.by_terms:
+            self.by_terms[terms] = np.ascontiguousarray(np.concatenate((self.P[:terms], self.Q[:terms])).T)
+        return self.by_terms[terms]
 
-    def at_nodes(self, c, f, index):
+    def at_nodes(self, weights, index):
         """``J`` of each lane at node ``index`` (per lane: (lanes,) or (lanes, m))."""
-        terms = c.shape[0]
-        index = np.asarray(index)
-        P, Q = self.rows
-        if index.ndim == 1:
-            return np.einsum("kl,lk->l", c, P[index, :terms]) - f * np.einsum("kl,lk->l", c, Q[index, :terms])
-        sin, cos = np.einsum("kl,lmk->lm", c, P[index, :terms]), np.einsum("kl,lmk->lm", c, Q[index, :terms])
-        return sin - f[:, None] * cos
+        rows = self.rows(weights.shape[1] // 2)[np.asarray(index)]
+        if rows.ndim == 2:
+            return np.einsum("lk,lk->l", weights, rows)
+        return np.matmul(rows, weights[:, :, None])[..., 0]
 
-    def on_grid(self, c, f, P, Q):
+    def at_piece_ends(self, weights, piece):
+        """``J`` of each lane at both ends of its ``piece`` ((lanes,) or (lanes, m)): (…, 2)."""
+        rows = self.rows(weights.shape[1] // 2)
+        ends = np.lib.stride_tricks.sliding_window_view(rows, 2, axis=0).swapaxes(1, 2)  # (pieces, 2, 2 terms)
+        lane = weights[:, :, None] if np.ndim(piece) == 1 else weights[:, None, :, None]
+        return np.matmul(ends[piece], lane)[..., 0]
+
+    def on_grid(self, weights, P, Q):
         """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
-        terms = c.shape[0]
-        return c.T @ P[:terms] - f[:, None] * (c.T @ Q[:terms])
+        terms = weights.shape[1] // 2
+        return weights[:, :terms] @ P[:terms] + weights[:, terms:] @ Q[:terms]
 
     def integrand(self, e, f, slope):
         """``F = e^{−2eβ} (sin β − f cos β)``, broadcast."""
         return np.exp(-2.0 * e * slope) * (np.sin(slope) - f * np.cos(slope))
+
+    @cached_property
+    def _sines(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.sin(self.slopes), np.cos(self.slopes)
+
+    def integrand_at(self, e, f, index):
+        """:meth:`integrand` at the slopes ``self.slopes[index]`` (of a node, or a plane), broadcast."""
+        sin, cos = self._sines
+        return np.exp(-2.0 * e * self.slopes[index]) * (sin[index] - f * cos[index])
 
     def piece(self, s):
         """The piece of each ``s``."""
@@ -154,29 +175,29 @@ class GroundTable:
             return np.clip(np.searchsorted(self.nodes, s, side="right") - 1, 0, self.nodes.size - 2)
         return np.clip(np.floor(np.asarray(s) / self.step).astype(np.intp), 0, self.nodes.size - 2)
 
-    def J(self, c, f, e, s, exact: bool = True):
-        """``J`` at arc lengths ``s`` ((lanes,) or (lanes, m)): the node below, and the part of its
-        piece up to ``s``: exact on a plane; on the spline by 8-point Gauss–Legendre (``exact``),
-        or the cubic Hermite interpolant of J and F at the piece's ends (to about 1e-12)."""
+    def J(self, weights, e, f, s, exact: bool = True):
+        """``J`` at arc lengths ``s`` ((lanes,) or (lanes, m)) of the lanes of :meth:`weights`: the node
+        below, and the part of its piece up to ``s``: exact on a plane; on the spline by 8-point
+        Gauss–Legendre (``exact``), or the cubic Hermite interpolant of J and F at the piece's ends
+        (to about 1e-12)."""
         s = np.asarray(s, dtype=float)
         j = self.piece(s)
         e2, f2 = (e, f) if s.ndim == 1 else (e[:, None], f[:, None])
-        base = self.at_nodes(c, f, j)
         if self.planes:
-            return base + self.integrand(e2, f2, self.slopes[j]) * (s - self.nodes[j])
+            return self.at_nodes(weights, j) + self.integrand_at(e2, f2, j) * (s - self.nodes[j])
         left = self.nodes[j]
         if exact:
             x, w = legendre(8)
             points = left[..., None] + (s - left)[..., None] * x
             slope = self.quintic(points)
-            return base + (s - left) * np.sum(w * self.integrand(e2[..., None], f2[..., None], slope), axis=-1)
-        top = self.at_nodes(c, f, j + 1)
-        h = self.step
-        fa = self.integrand(e2, f2, self.slopes[j])
-        fb = self.integrand(e2, f2, self.slopes[j + 1])
-        t = (s - left) / h
-        h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
-        return h00 * base + h10 * h * fa + h01 * top + h11 * h * fb
+            integral = (s - left) * np.sum(w * self.integrand(e2[..., None], f2[..., None], slope), axis=-1)
+            return self.at_nodes(weights, j) + integral
+        ends = self.at_piece_ends(weights, j)
+        base, top = ends[..., 0], ends[..., 1]
+        fa, fb = self.integrand_at(e2, f2, j), self.integrand_at(e2, f2, j + 1)
+        t = (s - left) / self.step
+        u = 1.0 - t
+        return base + t * t * (3.0 - 2.0 * t) * (top - base) + self.step * t * u * (u * fa - t * fb)
 
     def quintic(self, s):
         """β at arc lengths ``s`` on the spline."""
