@@ -357,10 +357,14 @@ class _Spline:
 
     def state(self, s, exact=True):
         """``v²``, ``N/W`` and ``N/(W cos β)`` at ``s``."""
+        return self.state_with(s, self.W(s, exact))
+
+    def state_with(self, s, W):
+        """:meth:`state` at ``s`` where ``W`` is known."""
         slope, curvature = self.table.geometry(s)
         e, g, curved = (self.e, self.g, self.curved) if np.ndim(s) == 1 else (
             self.e[:, None], self.g[:, None], self.curved[:, None])  # fmt: skip
-        v2 = np.maximum(self.W(s, exact), 0.0) * np.exp(2.0 * e * slope)
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * e * slope)
         centripetal = np.where(curved, v2 * curvature / g, 0.0)
         cos = np.cos(slope)
         return v2, cos + centripetal, 1.0 + centripetal / cos
@@ -551,14 +555,15 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
     sigma, weights = legendre(END_NODES)
     ends = ((low, np.where(split, edges[np.clip(first, 0, edges.size - 1)], high)),
             (np.where(split, edges[np.clip(last, 0, edges.size - 1)], high), high))  # fmt: skip
+    J_event = lanes.J(s_event)
     for a, b in ends:
         span = (b - a)[:, None]
         s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
-        v2, normal, amplification = lanes.state(s, exact=False)
+        J = lanes.J(s, exact=False)
         near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
-        if near.any():  # near a stop, W from the stop itself, where it is 0
-            W = 2.0 * lanes.g[:, None] * (lanes.J(s, exact=False) - lanes.J(s_event)[:, None])
-            v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
+        W = np.where(near, J - J_event[:, None], J - lanes.J0[:, None])  # near a stop, W from the stop, where it is 0
+        W = np.where(near, 0.0, lanes.W0[:, None]) + 2.0 * lanes.g[:, None] * W
+        v2, normal, amplification = lanes.state_with(s, W)
         total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
         offer((v2, normal, amplification), s, span > 0.0)
     # the blocks between, on their shared Gauss nodes: the columns of the lanes' runs of them
