@@ -42,6 +42,8 @@ TRUNCATION = 1e-17
 BLOCK = 64
 #: Gauss–Legendre nodes per block for the travel time and the peaks.
 BLOCK_NODES = 6
+#: OpenBLAS multiplies on one thread below this many multiply-adds (its GEMM_MULTITHREAD_THRESHOLD × 65536).
+ONE_THREAD = 4 * 65536
 
 
 @cache
@@ -148,13 +150,19 @@ class GroundTable:
         """``J`` of each lane at both ends of its ``piece`` ((lanes,) or (lanes, m)): (…, 2)."""
         rows = self.rows(weights.shape[1] // 2)
         ends = np.lib.stride_tricks.sliding_window_view(rows, 2, axis=0).swapaxes(1, 2)  # (pieces, 2, 2 terms)
-        lane = weights[:, :, None] if np.ndim(piece) == 1 else weights[:, None, :, None]
-        return np.matmul(ends[piece], lane)[..., 0]
+        return np.einsum("lik,lk->li" if np.ndim(piece) == 1 else "lmik,lk->lmi", ends[piece], weights)
 
     def on_grid(self, weights, P, Q):
-        """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
+        """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns), in blocks of
+        lanes small enough for OpenBLAS to multiply on one thread (on a busy machine its threads
+        wait for each other: a product of 1000 lanes took ten times longer on two)."""
         terms = weights.shape[1] // 2
-        return weights[:, :terms] @ P[:terms] + weights[:, terms:] @ Q[:terms]
+        table = np.concatenate((P[:terms], Q[:terms]))
+        J = np.empty((weights.shape[0], table.shape[1]))
+        lanes = max(1, ONE_THREAD // table.size)
+        for first in range(0, weights.shape[0], lanes):
+            np.matmul(weights[first : first + lanes], table, out=J[first : first + lanes])
+        return J
 
     def integrand(self, e, f, slope):
         """``F = e^{−2eβ} (sin β − f cos β)``, broadcast."""
