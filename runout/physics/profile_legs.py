@@ -369,9 +369,22 @@ class _Spline:
         cos = np.cos(slope)
         return v2, cos + centripetal, 1.0 + centripetal / cos
 
-    def normal(self, s):
-        """``N/W`` at ``s``."""
-        return self.state(s, exact=False)[1]
+    def on_pieces(self, s):
+        """``W`` and ``N/W`` of each lane on the piece of the grid holding its ``s``, as functions of the
+        arc length there: ``J`` and ``F`` at the pieces' ends looked up once, for the steps of a root."""
+        table = self.table
+        piece = table.piece(s)
+        ends = table.at_piece_ends(self.weights, piece)
+        fa, fb = table.integrand_at(self.e, self.f, piece), table.integrand_at(self.e, self.f, piece + 1)
+        left = table.nodes[piece]
+
+        def W(at):
+            return self.W0 + 2.0 * self.g * (table.hermite(ends, fa, fb, (at - left) / table.step) - self.J0)
+
+        def normal(at):
+            return self.state_with(at, W(at))[1]
+
+        return W, normal
 
 
 def _spline_legs(table, s0, v0, d, mu, g, curved, end):
@@ -487,20 +500,19 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
     where = right.copy()
     if found.any():
         chosen = np.flatnonzero(found)
-        part = lanes.take(chosen)
-        a, b = left[chosen], right[chosen]
+        a, b = left[chosen], right[chosen]  # on one piece of the grid
         is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
         where[chosen] = b
         what[chosen] = np.where(is_stop, _STOP, _LIFT)
-        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):  # J to ~1e-12 (Hermite)
+        for mask, function in ((is_stop, 0), (is_lift, 1)):  # W or N/W, J to ~1e-12 (Hermite)
             rows = np.flatnonzero(mask)
             if rows.size:
-                part = lanes.take(chosen[rows])
-                where[chosen[rows]] = _root(lambda s, part=part, function=function: function(part, s), a[rows], b[rows])
+                on_pieces = lanes.take(chosen[rows]).on_pieces(0.5 * (a[rows] + b[rows]))
+                where[chosen[rows]] = _root(on_pieces[function], a[rows], b[rows])
         both = np.flatnonzero(is_stop & is_lift)  # both in one bracket: the lift-off if it comes first
         if both.size:
             part = lanes.take(chosen[both])
-            lift = _root(part.normal, a[both], b[both])
+            lift = _root(part.on_pieces(0.5 * (a[both] + b[both]))[1], a[both], b[both])
             earlier = part.d * lift < part.d * where[chosen[both]]
             where[chosen[both]] = np.where(earlier, lift, where[chosen[both]])
             what[chosen[both]] = np.where(earlier, _LIFT, _STOP)

@@ -200,10 +200,13 @@ class GroundTable:
             slope = self.quintic(points)
             integral = (s - left) * np.sum(w * self.integrand(e2[..., None], f2[..., None], slope), axis=-1)
             return self.at_nodes(weights, j) + integral
-        ends = self.at_piece_ends(weights, j)
-        base, top = ends[..., 0], ends[..., 1]
         fa, fb = self.integrand_at(e2, f2, j), self.integrand_at(e2, f2, j + 1)
-        t = (s - left) / self.step
+        return self.hermite(self.at_piece_ends(weights, j), fa, fb, (s - left) / self.step)
+
+    def hermite(self, ends, fa, fb, t):
+        """The cubic Hermite interpolant of ``J`` on a piece of the spline's grid from ``J`` at its ends
+        (…, 2) and ``F`` there, at ``t`` ∈ [0, 1] across it."""
+        base, top = ends[..., 0], ends[..., 1]
         u = 1.0 - t
         return base + t * t * (3.0 - 2.0 * t) * (top - base) + self.step * t * u * (u * fa - t * fb)
 
