@@ -101,16 +101,15 @@ def _group_phase(ground, lanes) -> None:
     end, at_foot = _window(ground, lanes, s0, d, curved)
     solve = _plane_legs if table.planes else _spline_legs
     kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
-    stopped = kind == _STOP  # where a stop rests or turns back: for all lanes at once
-    slope = ground.slope(s_event, d)
-    x, z = ground.position(s_event)
-    stops = (slope, x, z)
+    x, z = ground.position(s_event)  # where a stop rests or turns back: for all lanes at once
+    stops = zip(ground.slope(s_event, d).tolist(), zip(x.tolist(), z.tolist()))
     at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
-    for index, lane in enumerate(lanes):
-        act = not at_once[index]
-        _guarded(
-            lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None, act
-        )
+    events = np.where(at_once, "", np.where(kind == _LIFT, "lift-off", np.where(at_foot, "foot", "corner")))
+    lane_peaks = (dict(zip(peaks, values)) for values in zip(*(column.tolist() for column in peaks.values())))
+    for lane, code, s, v, dt, found, stop, event in zip(
+        lanes, kind.tolist(), s_event.tolist(), speed.tolist(), duration.tolist(), lane_peaks, stops, events.tolist()
+    ):
+        _guarded(lane, _land, code, s, v, dt, found, stop if code == _STOP else None, event)
     if at_once.any():
         _corners([lane for index, lane in enumerate(lanes) if at_once[index] and lane.end is None])
     going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
@@ -118,23 +117,23 @@ def _group_phase(ground, lanes) -> None:
         _group_phase(ground, going)
 
 
-def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops, act=True) -> None:
-    """The lane moved to its event, its time and peaks kept, and the event acted on."""
-    code = int(kind[index])
-    lane.path += abs(float(s_event[index]) - lane.s)
-    lane.s = float(s_event[index])
-    lane.speed = float(speed[index]) if code != _STOP else 0.0
-    lane.time += float(duration[index])
+def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
+    """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after ``duration``
+    [s], its ``peaks`` on the way kept, and the event acted on: a ``stop`` (the slope ahead and the point),
+    else ``event`` ("lift-off", "foot" or "corner"; "" where the caller acts on it)."""
+    lane.path += abs(s - lane.s)
+    lane.s = s
+    lane.speed = speed if code != _STOP else 0.0
+    lane.time += duration
     if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
         raise FloatingPointError("the exact first integral gave no finite number for this case")
-    for name, column in peaks.items():
-        if math.isfinite(column[index]):
-            lane.offer(name, float(column[index]))
-    if stops is not None:
-        slope, x, z = stops
-        _stop(lane, float(slope[index]), (float(x[index]), float(z[index])))
-    elif act:
-        _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
+    for name, value in peaks.items():
+        if math.isfinite(value):
+            lane.offer(name, value)
+    if stop is not None:
+        _stop(lane, *stop)
+    elif event:
+        _after(lane, event)
 
 
 def _corners(lanes) -> None:
@@ -491,9 +490,8 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
     found = events.any(axis=1)
     rows = np.arange(block.size)
     first = np.argmax(events, axis=1)
-    previous = np.full(block.size, -1)
-    for column in range(places.shape[1]):  # the last sample inside before the event
-        previous = np.where(inside[:, column] & (column < first), column, previous)
+    before = inside & (np.arange(places.shape[1]) < first[:, None])  # the last sample inside before the event
+    previous = np.where(before.any(axis=1), places.shape[1] - 1 - np.argmax(before[:, ::-1], axis=1), -1)
     left = np.where(previous >= 0, places[rows, np.maximum(previous, 0)], start)
     right = places[rows, first]
     what = np.full(block.size, _END)
