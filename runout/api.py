@@ -150,10 +150,26 @@ def simulate(
 
 def with_friction_coefficient(case: Case, mu: float) -> Case:
     """The case with the Coulomb coefficient of its basal law replaced (the other values held)."""
-    problem = case.problem
-    return dataclasses.replace(
-        case, problem=dataclasses.replace(problem, friction=dataclasses.replace(problem.friction, mu=mu))
-    )
+    return with_friction_coefficients(case, [mu])[0]
+
+
+def with_friction_coefficients(case: Case, values) -> list:
+    """:func:`with_friction_coefficient` at each of ``values``, the fields of the case, its problem and
+    its law read once (what :func:`dataclasses.replace` does per object, at half the cost)."""
+    problem, law = case.problem, case.problem.friction
+    case_fields, problem_fields, law_fields = (_init_fields(item) for item in (case, problem, law))
+    make_case, make_problem, make_law = type(case), type(problem), type(law)
+
+    def at(mu: float) -> Case:
+        friction = make_law(**{**law_fields, "mu": mu})
+        return make_case(**{**case_fields, "problem": make_problem(**{**problem_fields, "friction": friction})})
+
+    return [at(mu) for mu in values]
+
+
+def _init_fields(item) -> dict:
+    """The fields of a dataclass that its constructor takes, by name, with their values."""
+    return {field.name: getattr(item, field.name) for field in dataclasses.fields(item) if field.init}
 
 
 def sweep_mu(
@@ -183,7 +199,7 @@ def sweep_mu(
         with_friction_coefficient(case, float(mu))
     swept_columns = BLOCK.sweep_friction(case, mus) if method == "exact" else None
     if swept_columns is None:
-        cases = [with_friction_coefficient(case, float(mu)) for mu in mus]
+        cases = with_friction_coefficients(case, mus.tolist())
         return _sweep(case, cases, method, tol, errors, progress, client)
     _count(progress, len(swept_columns))
     sweep = swept(case, swept_columns, tol)
