@@ -407,17 +407,12 @@ def _events(lanes: _Spline, end):
     )
     W = np.where(edges <= low[:, None], W_low[:, None], np.where(edges >= high[:, None], W_high[:, None], at_edges))
     places = np.clip(edges, low[:, None], high[:, None])
-    blocks = edges.size - 1
-    order = np.where(d[:, None] > 0, np.arange(blocks), blocks - 1 - np.arange(blocks))  # block per column, in motion
     forward = d[:, None] > 0
-    rows = np.arange(d.size)[:, None]
-    start = np.where(forward, places[rows, order], places[rows, order + 1])
-    finish = np.where(forward, places[rows, order + 1], places[rows, order])
-    W_start = np.where(forward, W[rows, order], W[rows, order + 1])
-    W_finish = np.where(forward, W[rows, order + 1], W[rows, order])
-    length = np.abs(finish - start)
-    seen_low = np.where(forward, table.beta_low[order], -table.beta_high[order])
-    seen_high = np.where(forward, table.beta_high[order], -table.beta_low[order])
+    # the blocks in the ground's order (+s), each seen in the lane's direction of motion
+    W_finish = np.where(forward, W[:, 1:], W[:, :-1])
+    length = np.diff(places, axis=1)
+    seen_low = np.where(forward, table.beta_low, -table.beta_high)
+    seen_high = np.where(forward, table.beta_high, -table.beta_low)
     friction_angle = np.arctan(mu)[:, None]
     falling, rising = seen_high <= friction_angle, seen_low >= friction_angle
     mixed = ~(falling | rising)
@@ -426,11 +421,14 @@ def _events(lanes: _Spline, end):
     slack_down = gain * np.maximum(mu[:, None] - np.sin(seen_low), 0.0)
     slack_up = gain * np.maximum(np.sin(seen_high), 0.0)
     moving = length > 0.0
-    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W_start, W_finish) <= slack_down)))
-    largest = (np.maximum(W_start, W_finish) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
-    convex = table.convex[order]
-    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low[order] - largest * convex <= 0.0)
+    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W[:, :-1], W[:, 1:]) <= slack_down)))
+    largest = (np.maximum(W[:, :-1], W[:, 1:]) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
+    convex = table.convex
+    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low - largest * convex <= 0.0)
     pending = stop | lift
+    backwards = d < 0
+    pending[backwards] = pending[backwards, ::-1]  # a column per block, in the order of motion
+    blocks = edges.size - 1
     kind = np.full(d.size, _END)
     s_event = end.astype(float).copy()
     undecided = np.ones(d.size, dtype=bool)
@@ -440,16 +438,18 @@ def _events(lanes: _Spline, end):
             break
         column = np.argmax(pending[rows_left], axis=1)
         pending[rows_left, column] = False
+        ahead = d[rows_left] > 0
+        block = np.where(ahead, column, blocks - 1 - column)
+        first, last = np.where(ahead, block, block + 1), np.where(ahead, block + 1, block)  # its edges in motion
         found, where, what = _search(
-            lanes.take(rows_left), order[rows_left, column], start[rows_left, column], finish[rows_left, column],
-            W_start[rows_left, column], W_finish[rows_left, column],
-        )  # fmt: skip
+            lanes.take(rows_left), block, places[rows_left, first], places[rows_left, last], W[rows_left, last]
+        )
         chosen = rows_left[found]
         kind[chosen], s_event[chosen], undecided[chosen] = what[found], where[found], False
     return kind, s_event
 
 
-def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
+def _search(lanes: _Spline, block, start, finish, W_finish):
     """The first stop or lift-off in ``[start, finish]`` (in the order of motion) of block ``block``:
     ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by the Illinois method."""
     table = lanes.table
