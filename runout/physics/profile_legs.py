@@ -603,8 +603,8 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
             best[row, inside] = np.where(better, value[here, column], best[row, inside])
             place[row, inside] = np.where(better, positions[here, column], place[row, inside])
     # the leg's ends themselves
-    for s in (lanes.s0, s_event):
-        v2, normal, amplification = lanes.state(s)
+    for s, W in ((lanes.s0, lanes.W0), (s_event, lanes.W0 + 2.0 * lanes.g * (J_event - lanes.J0))):
+        v2, normal, amplification = lanes.state_with(s, W)
         if s is s_event:
             v2 = np.where(stopped, 0.0, v2)
             normal = np.where(stopped, np.cos(table.quintic(s)), normal)
