@@ -43,6 +43,8 @@ PEAK_STEPS = 2
 END_NODES = 12
 
 _STOP, _LIFT, _END = 0, 1, 2
+#: The peaks a leg offers its lane, in the order :func:`_land` takes them.
+PEAKS = ("v", "N_over_W", "amplification")
 
 
 def solve_profiles_exact(problems) -> list:
@@ -105,7 +107,7 @@ def _group_phase(ground, lanes) -> None:
     stops = zip(ground.slope(s_event, d).tolist(), zip(x.tolist(), z.tolist()))
     at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
     events = np.where(at_once, "", np.where(kind == _LIFT, "lift-off", np.where(at_foot, "foot", "corner")))
-    lane_peaks = (dict(zip(peaks, values)) for values in zip(*(column.tolist() for column in peaks.values())))
+    lane_peaks = zip(*(peaks[name].tolist() for name in PEAKS))
     for lane, code, s, v, dt, found, stop, event in zip(
         lanes, kind.tolist(), s_event.tolist(), speed.tolist(), duration.tolist(), lane_peaks, stops, events.tolist()
     ):
@@ -119,7 +121,7 @@ def _group_phase(ground, lanes) -> None:
 
 def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
     """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after ``duration``
-    [s], its ``peaks`` on the way kept, and the event acted on: a ``stop`` (the slope ahead and the point),
+    [s], its ``peaks`` on the way (of :data:`PEAKS`) kept, and the event acted on: a ``stop`` (the slope ahead and the point),
     else ``event`` ("lift-off", "foot" or "corner"; "" where the caller acts on it)."""
     lane.path += abs(s - lane.s)
     lane.s = s
@@ -127,9 +129,10 @@ def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
     lane.time += duration
     if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
         raise FloatingPointError("the exact first integral gave no finite number for this case")
-    for name, value in peaks.items():
-        if math.isfinite(value):
-            lane.offer(name, value)
+    best = lane.peaks
+    for name, value in zip(PEAKS, peaks):
+        if math.isfinite(value) and value > best[name]:
+            best[name] = value
     if stop is not None:
         _stop(lane, *stop)
     elif event:
@@ -162,20 +165,23 @@ def _corners(lanes) -> None:
     notch = is_notch(before, after, d) & (np.abs(np.tan(after)) > mu) & (climb < V_NOTCH_CLIMB)
     tolerance = SAME_POINT * length
     simple = []
-    for index, lane in enumerate(lanes):
-        lane.s = float(s[index])
-        point = (float(x[index]), float(z[index]))
+    places = zip(s.tolist(), zip(x.tolist(), z.tolist()), d.tolist())
+    rules = zip(flying.tolist(), before.tolist(), kept.tolist(), notch.tolist())
+    for index, (lane, (arc, point, direction), (takes_off, slope_before, speed_kept, rests)) in enumerate(
+        zip(lanes, places, rules)
+    ):
+        lane.s = arc
         lane.offer_reach(*point)
-        if lane.v_foot is None and d[index] > 0 and abs(lane.s - lane.track.foot) <= tolerance:
+        if lane.v_foot is None and direction > 0 and abs(arc - lane.track.foot) <= tolerance:
             lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
-        if flying[index]:
+        if takes_off:
             if lane.track.restitution_normal > 0.0:
-                _fly(lane, float(before[index]))  # it may bounce: one at a time
+                _fly(lane, slope_before)  # it may bounce: one at a time
             else:
                 simple.append(index)
             continue
-        lane.speed = float(kept[index])
-        if notch[index]:
+        lane.speed = speed_kept
+        if rests:
             lane.speed = 0.0
             lane.end, lane.stop = "rest", point
     if simple:
@@ -197,25 +203,26 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
     tangential = vx * np.cos(slope_land) - vz_land * np.sin(slope_land)
     normal = vx * np.sin(slope_land) + vz_land * np.cos(slope_land)  # < 0: into the ground
     x_foot = ground.position(np.array([lane.track.foot for lane in lanes]))[0]
-    for index, lane in enumerate(lanes):
-        takeoff = {"x": float(x[index]), "z": float(z[index]), "v": math.hypot(vx[index], vz[index]), "t": lane.time}
-        flight_time = float(duration[index])
-        if lane.v_foot is None and vx[index] > 0.0 and x[index] < x_foot[index] <= x[index] + vx[index] * flight_time:
-            crossing = (x_foot[index] - x[index]) / vx[index]
-            lane.v_foot, lane.t_foot = math.hypot(vx[index], vz[index] - g[index] * crossing), lane.time + crossing
+    takeoffs = zip(x.tolist(), z.tolist(), vx.tolist(), vz.tolist(), g.tolist(), duration.tolist(), x_foot.tolist())
+    landings = zip(x_land.tolist(), z_land.tolist(), vz_land.tolist(), s_land.tolist(), tangential.tolist(),
+                   normal.tolist(), slope_land.tolist())  # fmt: skip
+    for lane, (x0, z0, vx0, vz0, gravity, flight_time, foot), (x1, z1, vz1, s1, along, into, slope1) in zip(
+        lanes, takeoffs, landings
+    ):
+        takeoff = {"x": x0, "z": z0, "v": math.hypot(vx0, vz0), "t": lane.time}
+        if lane.v_foot is None and vx0 > 0.0 and x0 < foot <= x0 + vx0 * flight_time:
+            crossing = (foot - x0) / vx0
+            lane.v_foot, lane.t_foot = math.hypot(vx0, vz0 - gravity * crossing), lane.time + crossing
         lane.time += flight_time
-        lane.s = float(s_land[index])
-        out = float(lane.track.restitution_tangential * abs(tangential[index]))
-        landing = {"x": float(x_land[index]), "z": float(z_land[index]), "v_in": math.hypot(vx[index], vz_land[index]),
-                   "v_normal": float(-normal[index]), "t": lane.time, "v_out": out}  # fmt: skip
+        lane.s = s1
+        out = lane.track.restitution_tangential * abs(along)
+        landing = {"x": x1, "z": z1, "v_in": math.hypot(vx0, vz1), "v_normal": -into, "t": lane.time, "v_out": out}
         lane.flights.append({"takeoff": takeoff, "landing": landing})
         lane.offer("v", landing["v_in"])
         lane.offer("v", takeoff["v"])
-        lane.offer_reach(landing["x"], landing["z"])
+        lane.offer_reach(x1, z1)
         lane.speed = out
-        lane.direction = (
-            math.copysign(1.0, tangential[index]) if out > 0.0 else math.copysign(1.0, slope_land[index] or 1.0)
-        )
+        lane.direction = math.copysign(1.0, along) if out > 0.0 else math.copysign(1.0, slope1 or 1.0)
 
 
 def _landing_times(ground, x0, z0, vx, vz, gravity):
