@@ -120,9 +120,10 @@ def _group_phase(ground, lanes) -> None:
 
 
 def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
-    """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after ``duration``
-    [s], its ``peaks`` on the way (of :data:`PEAKS`) kept, and the event acted on: a ``stop`` (the slope ahead and the point),
-    else ``event`` ("lift-off", "foot" or "corner"; "" where the caller acts on it)."""
+    """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after
+    ``duration`` [s], its ``peaks`` on the way (of :data:`PEAKS`) kept, and the event acted on: a
+    ``stop`` (the slope ahead and the point), else ``event`` ("lift-off", "foot" or "corner"; ""
+    where the caller acts on it)."""
     lane.path += abs(s - lane.s)
     lane.s = s
     lane.speed = speed if code != _STOP else 0.0

@@ -42,8 +42,31 @@ TRUNCATION = 1e-17
 BLOCK = 64
 #: Gauss–Legendre nodes per block for the travel time and the peaks.
 BLOCK_NODES = 6
+#: Chebyshev points at which a lane's ``e^{−2eβ}`` is sampled for its coefficients.
+SAMPLES = TERMS
 #: OpenBLAS multiplies on one thread below this many multiply-adds (its GEMM_MULTITHREAD_THRESHOLD × 65536).
 ONE_THREAD = 4 * 65536
+
+
+def by_lanes(lanes, table) -> np.ndarray:
+    """The product ``lanes @ table`` (a row per lane) in blocks of rows small enough for OpenBLAS to
+    multiply on one thread: on a busy machine its threads wait for each other (a product of 1000
+    lanes took ten times longer on two)."""
+    product = np.empty((lanes.shape[0], table.shape[1]))
+    rows = max(1, ONE_THREAD // table.size)
+    for first in range(0, lanes.shape[0], rows):
+        np.matmul(lanes[first : first + rows], table, out=product[first : first + rows])
+    return product
+
+
+@cache
+def _chebyshev_transform() -> tuple[np.ndarray, np.ndarray]:
+    """The Chebyshev points ``x_j = cos(π (j + ½) / SAMPLES)`` and the matrix (TERMS, SAMPLES) taking
+    a function's values there to its Chebyshev coefficients."""
+    angles = np.pi * (np.arange(SAMPLES) + 0.5) / SAMPLES
+    transform = 2.0 / SAMPLES * np.cos(np.arange(TERMS)[:, None] * angles)
+    transform[0] *= 0.5
+    return np.cos(angles), transform
 
 
 @cache
@@ -117,12 +140,15 @@ class GroundTable:
         return int(small[0])
 
     def coefficients(self, e, terms: int) -> np.ndarray:
-        """``c_k(e)`` of each lane, (terms, lanes)."""
+        """``c_k(e)`` of each lane, (terms, lanes): the Chebyshev series of ``e^{−2eβ}`` (the module
+        docstring's Bessel functions) by the discrete cosine transform of its values at ``SAMPLES``
+        Chebyshev points, to about 1e-15 of ``c₀`` (the aliased terms are below the truncation);
+        ``(1, 0, …)`` without the curvature term."""
+        points, transform = _chebyshev_transform()
         e = np.asarray(e, dtype=float)
-        z = -2.0 * e * self.half
-        k = np.arange(terms)[:, None]
-        c = ive(k, np.abs(z)) * np.exp(np.abs(z) - 2.0 * e * self.centre) * np.where(z < 0.0, (-1.0) ** k, 1.0)
-        c[1:] *= 2.0
+        values = np.exp(-2.0 * e[:, None] * (self.centre + self.half * points))
+        c = by_lanes(values, transform[:terms].T).T
+        c[:, e == 0.0] = np.eye(terms, 1)
         return c
 
     @staticmethod
@@ -153,16 +179,9 @@ class GroundTable:
         return np.einsum("lik,lk->li" if np.ndim(piece) == 1 else "lmik,lk->lmi", ends[piece], weights)
 
     def on_grid(self, weights, P, Q):
-        """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns), in blocks of
-        lanes small enough for OpenBLAS to multiply on one thread (on a busy machine its threads
-        wait for each other: a product of 1000 lanes took ten times longer on two)."""
+        """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
         terms = weights.shape[1] // 2
-        table = np.concatenate((P[:terms], Q[:terms]))
-        J = np.empty((weights.shape[0], table.shape[1]))
-        lanes = max(1, ONE_THREAD // table.size)
-        for first in range(0, weights.shape[0], lanes):
-            np.matmul(weights[first : first + lanes], table, out=J[first : first + lanes])
-        return J
+        return by_lanes(weights, np.concatenate((P[:terms], Q[:terms])))
 
     def integrand(self, e, f, slope):
         """``F = e^{−2eβ} (sin β − f cos β)``, broadcast."""
