@@ -218,7 +218,7 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
         lane.s = s1
         out = lane.track.restitution_tangential * abs(along)
         landing = {"x": x1, "z": z1, "v_in": math.hypot(vx0, vz1), "v_normal": -into, "t": lane.time, "v_out": out}
-        lane.flights.append({"takeoff": takeoff, "landing": landing})
+        lane.flights += ({"takeoff": takeoff, "landing": landing},)
         lane.offer("v", landing["v_in"])
         lane.offer("v", takeoff["v"])
         lane.offer_reach(x1, z1)

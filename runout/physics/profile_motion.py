@@ -70,14 +70,16 @@ class Lane:
     v_foot: float | None = None
     t_foot: float | None = None
     peaks: dict = field(default_factory=lambda: {"v": 0.0, "amplification": -math.inf, "N_over_W": -math.inf})
-    flights: list = field(default_factory=list)
-    phases: list = field(default_factory=list)  #: GroundPhase records, for histories
+    # the records below are tuples, grown as they come: most lanes have none, and an empty tuple is no
+    # new object (a sweep's thousands of lanes made that many lists for the garbage collector to scan)
+    flights: tuple = ()  #: {"takeoff": …, "landing": …} of each flight
+    phases: tuple = ()  #: GroundPhase records, for histories
     end: str | None = None  #: "rest", "oscillating", "bouncing", "unbounded", "flat" (or "failed") once finished
     error: Exception | None = None
     stop: tuple | None = None
     s_flat: float | None = None
     flat_start: tuple | None = None  #: (t, s, speed, direction) where the run-out beyond the survey begins
-    turns: list = field(default_factory=list)  #: (x, z, t) of each reversal
+    turns: tuple = ()  #: (x, z, t) of each reversal
     reach: tuple | None = None  #: (x, z, t): the furthest point in +x so far
 
     @property
@@ -194,7 +196,7 @@ def _end_of_phase(lane: Lane, outcome, index, events, scale, gravity, record) ->
     speed_scale = math.sqrt(gravity * scale)
     travelled = float(outcome.y[index]) * scale
     if record:
-        lane.phases.append(GroundPhase(outcome, index, lane.s, lane.direction, lane.time, scale, gravity))
+        lane.phases += (GroundPhase(outcome, index, lane.s, lane.direction, lane.time, scale, gravity),)
     lane.s += lane.direction * travelled
     lane.path += travelled
     lane.speed = max(float(outcome.yp[index]), 0.0) * speed_scale
@@ -242,7 +244,7 @@ def _stop(lane: Lane, slope: float | None = None, point: tuple | None = None) ->
         lane.end, lane.stop = "oscillating", (x, z)
     else:
         lane.reversals += 1
-        lane.turns.append((x, z, lane.time))
+        lane.turns += ((x, z, lane.time),)
         lane.direction = math.copysign(1.0, slope)
 
 
@@ -321,7 +323,7 @@ def _fly(lane: Lane, slope: float) -> None:
         rebound = bounce if bounce > BOUNCE_SPEED else 0.0
         landing = {"x": x, "z": z, "v_in": math.hypot(vx, vz), "v_normal": -normal, "t": lane.time}
         landing["v_out"] = math.hypot(out, rebound)  # the speed after the landing, a rebound's included
-        lane.flights.append({"takeoff": takeoff, "landing": landing})
+        lane.flights += ({"takeoff": takeoff, "landing": landing},)
         lane.offer("v", landing["v_in"])
         lane.offer("v", takeoff["v"])
         lane.offer_reach(x, z)
@@ -350,12 +352,12 @@ def _result(problem: Problem, lane, method: str) -> Runout:
         peak_amplification=max(lane.peaks["amplification"], problem.release_amplification()),
         peak_N_over_W=max(lane.peaks["N_over_W"], problem.release_normal_over_weight),
         reversals=lane.reversals,
-        flights=tuple(lane.flights),
+        flights=lane.flights,
         ran_past_profile=lane.s_flat is not None,
         end=lane.end,
         stop_point=lane.stop,
         flat_start=lane.flat_start,
-        turns=tuple(lane.turns),
+        turns=lane.turns,
         reach_point=None if lane.end == "unbounded" else lane.reach,
-        phases=tuple(lane.phases),
+        phases=lane.phases,
     )
