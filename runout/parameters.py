@@ -157,8 +157,11 @@ def cases_at(case: Case, values: dict) -> list:
         return [_edited(case, {key: columns[key][row] for key in keys}) for row in range(count)]
     changes = {key: _changes(case, PATHS[key], columns[key]) for key in sorted(keys, key=list(PATHS).index)}
     fields = [_fields(item) for item in (case, case.problem, case.problem.friction)]
-    return [_case(case, fields, {key: columns[key][row] for key in keys}, [found[row] for found in changes.values()])
-            for row in range(count)]  # fmt: skip
+    check = KINDS[case.track_kind].check
+    kept = None if check is None else tuple(note for note in case.warnings if note not in check(case.problem))
+    row_values = ({key: columns[key][row] for key in keys} for row in range(count))
+    row_changes = ([found[row] for found in changes.values()] for row in range(count))
+    return [_case(case, fields, kept, at, changed) for at, changed in zip(row_values, row_changes)]
 
 
 def _fields(item) -> dict:
@@ -186,10 +189,11 @@ def _checked(value: float, leaf: str, where: str, bounds: dict) -> float | Inval
         return error
 
 
-def _case(case: Case, fields: list, values: dict, changes: list) -> Case | CaseError:
+def _case(case: Case, fields: list, kept: tuple | None, values: dict, changes: list) -> Case | CaseError:
     """``case`` with ``changes`` (in a case file's order of the keys) made, its document with ``values``;
     the :class:`~.cases.CaseError` of the first change that is an :class:`Invalid`. ``fields``: those
-    of the case, its problem and its law (:func:`_fields`)."""
+    of the case, its problem and its law (:func:`_fields`); ``kept``: where its track kind checks the
+    whole problem, the case's warnings less the notes of that check of its own problem."""
     merged, (case_fields, problem_fields, law_fields) = {"law": {}, "problem": {}, "case": {}}, fields
     problem = case.problem
     try:
@@ -201,10 +205,8 @@ def _case(case: Case, fields: list, values: dict, changes: list) -> Case | CaseE
         if merged["law"]:
             merged["problem"]["friction"] = type(problem.friction)(**{**law_fields, **merged["law"]})
         problem = type(problem)(**{**problem_fields, **merged["problem"]})
-        check = KINDS[case.track_kind].check
-        if check is not None:  # the notes of the case's own problem's check replaced by the changed one's
-            own = check(case.problem)
-            merged["case"]["warnings"] = tuple(note for note in case.warnings if note not in own) + check(problem)
+        if kept is not None:  # the notes of the case's own problem's check replaced by the changed one's
+            merged["case"]["warnings"] = kept + KINDS[case.track_kind].check(problem)
     except Invalid as error:
         return CaseError(case.source, case.document, error.key, error.message)
     except ValueError as error:  # a physics constructor refused what the checks let through
