@@ -219,8 +219,7 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
         out = lane.track.restitution_tangential * abs(along)
         landing = {"x": x1, "z": z1, "v_in": math.hypot(vx0, vz1), "v_normal": -into, "t": lane.time, "v_out": out}
         lane.flights += ({"takeoff": takeoff, "landing": landing},)
-        lane.offer("v", landing["v_in"])
-        lane.offer("v", takeoff["v"])
+        lane.peaks["v"] = max(lane.peaks["v"], landing["v_in"], takeoff["v"])
         lane.offer_reach(x1, z1)
         lane.speed = out
         lane.direction = math.copysign(1.0, along) if out > 0.0 else math.copysign(1.0, slope1 or 1.0)
