@@ -127,7 +127,8 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
         if active:
             phase(active, settings, record)
             active = [lane for lane in active if lane.end is None]
-    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item, method)
+    releases = {}
+    return [item.error if isinstance(item, Lane) and item.error else _result(problem, item, method, releases)
             for problem, item in zip(problems, results)]  # fmt: skip
 
 
@@ -336,9 +337,10 @@ def _fly(lane: Lane, slope: float) -> None:
     lane.direction = math.copysign(1.0, tangential) if out > 0.0 else math.copysign(1.0, slope or 1.0)
 
 
-def _result(problem: Problem, lane, method: str) -> Runout:
+def _result(problem: Problem, lane, method: str, releases: dict) -> Runout:
     if lane is None:
         return at_rest(problem, method)
+    amplification, normal = _release_peaks(problem, releases)
     return ProfileRunout(
         problem=problem,
         method=method,
@@ -349,8 +351,8 @@ def _result(problem: Problem, lane, method: str) -> Runout:
         t_stop=lane.time,
         s_curve=lane.path,
         s_flat=lane.s_flat,
-        peak_amplification=max(lane.peaks["amplification"], problem.release_amplification()),
-        peak_N_over_W=max(lane.peaks["N_over_W"], problem.release_normal_over_weight),
+        peak_amplification=max(lane.peaks["amplification"], amplification),
+        peak_N_over_W=max(lane.peaks["N_over_W"], normal),
         reversals=lane.reversals,
         flights=lane.flights,
         ran_past_profile=lane.s_flat is not None,
@@ -361,3 +363,12 @@ def _result(problem: Problem, lane, method: str) -> Runout:
         reach_point=None if lane.end == "unbounded" else lane.reach,
         phases=lane.phases,
     )
+
+
+def _release_peaks(problem: Problem, known: dict) -> tuple[float, float]:
+    """``N/(W cos β)`` and ``N/W`` at the release of ``problem``; ``known`` keeps them by track, release
+    speed, gravity and curvature term, all they depend on (a sweep's or a study's problems share them)."""
+    key = (id(problem.track), problem.release_speed, problem.gravity, problem.curvature)
+    if key not in known:
+        known[key] = problem.release_amplification(), problem.release_normal_over_weight
+    return known[key]
