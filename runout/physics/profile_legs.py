@@ -43,6 +43,8 @@ PEAK_STEPS = 2
 END_NODES = 12
 
 _STOP, _LIFT, _END = 0, 1, 2
+#: The peaks a leg offers its lane, in the order :func:`_land` takes them.
+PEAKS = ("v", "N_over_W", "amplification")
 
 
 def solve_profiles_exact(problems) -> list:
@@ -101,16 +103,15 @@ def _group_phase(ground, lanes) -> None:
     end, at_foot = _window(ground, lanes, s0, d, curved)
     solve = _plane_legs if table.planes else _spline_legs
     kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
-    stopped = kind == _STOP  # where a stop rests or turns back: for all lanes at once
-    slope = ground.slope(s_event, d)
-    x, z = ground.position(s_event)
-    stops = (slope, x, z)
+    x, z = ground.position(s_event)  # where a stop rests or turns back: for all lanes at once
+    stops = zip(ground.slope(s_event, d).tolist(), zip(x.tolist(), z.tolist()))
     at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
-    for index, lane in enumerate(lanes):
-        act = not at_once[index]
-        _guarded(
-            lane, _land, index, kind, s_event, speed, duration, peaks, at_foot, stops if stopped[index] else None, act
-        )
+    events = np.where(at_once, "", np.where(kind == _LIFT, "lift-off", np.where(at_foot, "foot", "corner")))
+    lane_peaks = zip(*(peaks[name].tolist() for name in PEAKS))
+    for lane, code, s, v, dt, found, stop, event in zip(
+        lanes, kind.tolist(), s_event.tolist(), speed.tolist(), duration.tolist(), lane_peaks, stops, events.tolist()
+    ):
+        _guarded(lane, _land, code, s, v, dt, found, stop if code == _STOP else None, event)
     if at_once.any():
         _corners([lane for index, lane in enumerate(lanes) if at_once[index] and lane.end is None])
     going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
@@ -118,23 +119,25 @@ def _group_phase(ground, lanes) -> None:
         _group_phase(ground, going)
 
 
-def _land(lane, index, kind, s_event, speed, duration, peaks, at_foot, stops, act=True) -> None:
-    """The lane moved to its event, its time and peaks kept, and the event acted on."""
-    code = int(kind[index])
-    lane.path += abs(float(s_event[index]) - lane.s)
-    lane.s = float(s_event[index])
-    lane.speed = float(speed[index]) if code != _STOP else 0.0
-    lane.time += float(duration[index])
+def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
+    """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after
+    ``duration`` [s], its ``peaks`` on the way (of :data:`PEAKS`) kept, and the event acted on: a
+    ``stop`` (the slope ahead and the point), else ``event`` ("lift-off", "foot" or "corner"; ""
+    where the caller acts on it)."""
+    lane.path += abs(s - lane.s)
+    lane.s = s
+    lane.speed = speed if code != _STOP else 0.0
+    lane.time += duration
     if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
         raise FloatingPointError("the exact first integral gave no finite number for this case")
-    for name, column in peaks.items():
-        if math.isfinite(column[index]):
-            lane.offer(name, float(column[index]))
-    if stops is not None:
-        slope, x, z = stops
-        _stop(lane, float(slope[index]), (float(x[index]), float(z[index])))
-    elif act:
-        _after(lane, "lift-off" if code == _LIFT else "foot" if at_foot[index] else "corner")
+    best = lane.peaks
+    for name, value in zip(PEAKS, peaks):
+        if math.isfinite(value) and value > best[name]:
+            best[name] = value
+    if stop is not None:
+        _stop(lane, *stop)
+    elif event:
+        _after(lane, event)
 
 
 def _corners(lanes) -> None:
@@ -163,20 +166,23 @@ def _corners(lanes) -> None:
     notch = is_notch(before, after, d) & (np.abs(np.tan(after)) > mu) & (climb < V_NOTCH_CLIMB)
     tolerance = SAME_POINT * length
     simple = []
-    for index, lane in enumerate(lanes):
-        lane.s = float(s[index])
-        point = (float(x[index]), float(z[index]))
+    places = zip(s.tolist(), zip(x.tolist(), z.tolist()), d.tolist())
+    rules = zip(flying.tolist(), before.tolist(), kept.tolist(), notch.tolist())
+    for index, (lane, (arc, point, direction), (takes_off, slope_before, speed_kept, rests)) in enumerate(
+        zip(lanes, places, rules)
+    ):
+        lane.s = arc
         lane.offer_reach(*point)
-        if lane.v_foot is None and d[index] > 0 and abs(lane.s - lane.track.foot) <= tolerance:
+        if lane.v_foot is None and direction > 0 and abs(arc - lane.track.foot) <= tolerance:
             lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
-        if flying[index]:
+        if takes_off:
             if lane.track.restitution_normal > 0.0:
-                _fly(lane, float(before[index]))  # it may bounce: one at a time
+                _fly(lane, slope_before)  # it may bounce: one at a time
             else:
                 simple.append(index)
             continue
-        lane.speed = float(kept[index])
-        if notch[index]:
+        lane.speed = speed_kept
+        if rests:
             lane.speed = 0.0
             lane.end, lane.stop = "rest", point
     if simple:
@@ -198,25 +204,25 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
     tangential = vx * np.cos(slope_land) - vz_land * np.sin(slope_land)
     normal = vx * np.sin(slope_land) + vz_land * np.cos(slope_land)  # < 0: into the ground
     x_foot = ground.position(np.array([lane.track.foot for lane in lanes]))[0]
-    for index, lane in enumerate(lanes):
-        takeoff = {"x": float(x[index]), "z": float(z[index]), "v": math.hypot(vx[index], vz[index]), "t": lane.time}
-        flight_time = float(duration[index])
-        if lane.v_foot is None and vx[index] > 0.0 and x[index] < x_foot[index] <= x[index] + vx[index] * flight_time:
-            crossing = (x_foot[index] - x[index]) / vx[index]
-            lane.v_foot, lane.t_foot = math.hypot(vx[index], vz[index] - g[index] * crossing), lane.time + crossing
+    takeoffs = zip(x.tolist(), z.tolist(), vx.tolist(), vz.tolist(), g.tolist(), duration.tolist(), x_foot.tolist())
+    landings = zip(x_land.tolist(), z_land.tolist(), vz_land.tolist(), s_land.tolist(), tangential.tolist(),
+                   normal.tolist(), slope_land.tolist())  # fmt: skip
+    for lane, (x0, z0, vx0, vz0, gravity, flight_time, foot), (x1, z1, vz1, s1, along, into, slope1) in zip(
+        lanes, takeoffs, landings
+    ):
+        takeoff = {"x": x0, "z": z0, "v": math.hypot(vx0, vz0), "t": lane.time}
+        if lane.v_foot is None and vx0 > 0.0 and x0 < foot <= x0 + vx0 * flight_time:
+            crossing = (foot - x0) / vx0
+            lane.v_foot, lane.t_foot = math.hypot(vx0, vz0 - gravity * crossing), lane.time + crossing
         lane.time += flight_time
-        lane.s = float(s_land[index])
-        out = float(lane.track.restitution_tangential * abs(tangential[index]))
-        landing = {"x": float(x_land[index]), "z": float(z_land[index]), "v_in": math.hypot(vx[index], vz_land[index]),
-                   "v_normal": float(-normal[index]), "t": lane.time, "v_out": out}  # fmt: skip
-        lane.flights.append({"takeoff": takeoff, "landing": landing})
-        lane.offer("v", landing["v_in"])
-        lane.offer("v", takeoff["v"])
-        lane.offer_reach(landing["x"], landing["z"])
+        lane.s = s1
+        out = lane.track.restitution_tangential * abs(along)
+        landing = {"x": x1, "z": z1, "v_in": math.hypot(vx0, vz1), "v_normal": -into, "t": lane.time, "v_out": out}
+        lane.flights += ({"takeoff": takeoff, "landing": landing},)
+        lane.peaks["v"] = max(lane.peaks["v"], landing["v_in"], takeoff["v"])
+        lane.offer_reach(x1, z1)
         lane.speed = out
-        lane.direction = (
-            math.copysign(1.0, tangential[index]) if out > 0.0 else math.copysign(1.0, slope_land[index] or 1.0)
-        )
+        lane.direction = math.copysign(1.0, along) if out > 0.0 else math.copysign(1.0, slope1 or 1.0)
 
 
 def _landing_times(ground, x0, z0, vx, vz, gravity):
@@ -268,21 +274,21 @@ def _window(ground, lanes, s0, d, curved):
 
 
 def _lane_terms(table, d, mu, curved):
+    """The lanes' exponents ``e``, friction signs ``f`` and weights of the tables' rows (:mod:`.profile_tables`)."""
     e, f = d * mu * curved, d * mu
-    c = table.coefficients(e, table.terms(e))
-    return e, f, c
+    return e, f, table.weights(table.coefficients(e, table.terms(e)), f)
 
 
 def _plane_legs(table, s0, v0, d, mu, g, curved, end):
     """Legs on planes, exactly: ``W`` linear on each plane."""
-    e, f, c = _lane_terms(table, d, mu, curved)
+    e, f, weights = _lane_terms(table, d, mu, curved)
     ground, nodes = table.ground, table.nodes
     W0 = v0 * v0 * np.exp(-2.0 * e * ground.slope(s0, d))
-    J0 = table.J(c, f, e, s0)
+    J0 = table.J(weights, e, f, s0)
     low, high = np.minimum(s0, end), np.maximum(s0, end)
-    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(c, f, e, low) - J0))
-    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(c, f, e, high) - J0), W0)
-    vertices = table.on_grid(c, f, table.P, table.Q)
+    W_low = np.where(d > 0, W0, W0 + 2.0 * g * (table.J(weights, e, f, low) - J0))
+    W_high = np.where(d > 0, W0 + 2.0 * g * (table.J(weights, e, f, high) - J0), W0)
+    vertices = table.on_grid(weights, table.P, table.Q)
     W = W0[:, None] + 2.0 * g[:, None] * (vertices - J0[:, None])
     places = np.clip(nodes, low[:, None], high[:, None])
     W = np.where(nodes <= low[:, None], W_low[:, None], np.where(nodes >= high[:, None], W_high[:, None], W))
@@ -331,40 +337,60 @@ class _Spline:
 
     def __init__(self, table, s0, v0, d, mu, g, curved):
         self.table, self.d, self.mu, self.g, self.curved = table, d, mu, g, curved
-        self.e, self.f, self.c = _lane_terms(table, d, mu, curved)
+        self.e, self.f, self.weights = _lane_terms(table, d, mu, curved)
         self.s0 = s0
         self.W0 = v0 * v0 * np.exp(-2.0 * self.e * table.quintic(s0))
-        self.J0 = table.J(self.c, self.f, self.e, s0)
+        self.J0 = self.J(s0)
 
     def take(self, rows):
         """The same for the lanes ``rows`` only."""
         part = object.__new__(_Spline)
         part.table, part.curved = self.table, self.curved[rows]
-        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0"):
+        for name in ("d", "mu", "g", "e", "f", "s0", "W0", "J0", "weights"):
             setattr(part, name, getattr(self, name)[rows])
-        part.c = self.c[:, rows]
         return part
+
+    def J(self, s, exact=True):
+        """``J`` at ``s`` ((lanes,) or (lanes, m)): :meth:`.profile_tables.GroundTable.J`."""
+        return self.table.J(self.weights, self.e, self.f, s, exact)
 
     def W(self, s, exact=False):
         """``W`` at ``s`` ((lanes,) or (lanes, m))."""
-        J = self.table.J(self.c, self.f, self.e, s, exact)
+        J = self.J(s, exact)
         if np.ndim(s) == 1:
             return self.W0 + 2.0 * self.g * (J - self.J0)
         return self.W0[:, None] + 2.0 * self.g[:, None] * (J - self.J0[:, None])
 
     def state(self, s, exact=True):
         """``v²``, ``N/W`` and ``N/(W cos β)`` at ``s``."""
+        return self.state_with(s, self.W(s, exact))
+
+    def state_with(self, s, W):
+        """:meth:`state` at ``s`` where ``W`` is known."""
         slope, curvature = self.table.geometry(s)
         e, g, curved = (self.e, self.g, self.curved) if np.ndim(s) == 1 else (
             self.e[:, None], self.g[:, None], self.curved[:, None])  # fmt: skip
-        v2 = np.maximum(self.W(s, exact), 0.0) * np.exp(2.0 * e * slope)
+        v2 = np.maximum(W, 0.0) * np.exp(2.0 * e * slope)
         centripetal = np.where(curved, v2 * curvature / g, 0.0)
         cos = np.cos(slope)
         return v2, cos + centripetal, 1.0 + centripetal / cos
 
-    def normal(self, s):
-        """``N/W`` at ``s``."""
-        return self.state(s, exact=False)[1]
+    def on_pieces(self, s):
+        """``W`` and ``N/W`` of each lane on the piece of the grid holding its ``s``, as functions of the
+        arc length there: ``J`` and ``F`` at the pieces' ends looked up once, for the steps of a root."""
+        table = self.table
+        piece = table.piece(s)
+        ends = table.at_piece_ends(self.weights, piece)
+        fa, fb = table.integrand_at(self.e, self.f, piece), table.integrand_at(self.e, self.f, piece + 1)
+        left = table.nodes[piece]
+
+        def W(at):
+            return self.W0 + 2.0 * self.g * (table.hermite(ends, fa, fb, (at - left) / table.step) - self.J0)
+
+        def normal(at):
+            return self.state_with(at, W(at))[1]
+
+        return W, normal
 
 
 def _spline_legs(table, s0, v0, d, mu, g, curved, end):
@@ -384,21 +410,16 @@ def _events(lanes: _Spline, end):
     W_end = lanes.W(end)
     W_low, W_high = np.where(d > 0, lanes.W0, W_end), np.where(d > 0, W_end, lanes.W0)
     at_edges = lanes.W0[:, None] + 2.0 * g[:, None] * (
-        table.on_grid(lanes.c, lanes.f, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
+        table.on_grid(lanes.weights, table.P[:, table.edges], table.Q[:, table.edges]) - lanes.J0[:, None]
     )
     W = np.where(edges <= low[:, None], W_low[:, None], np.where(edges >= high[:, None], W_high[:, None], at_edges))
     places = np.clip(edges, low[:, None], high[:, None])
-    blocks = edges.size - 1
-    order = np.where(d[:, None] > 0, np.arange(blocks), blocks - 1 - np.arange(blocks))  # block per column, in motion
     forward = d[:, None] > 0
-    rows = np.arange(d.size)[:, None]
-    start = np.where(forward, places[rows, order], places[rows, order + 1])
-    finish = np.where(forward, places[rows, order + 1], places[rows, order])
-    W_start = np.where(forward, W[rows, order], W[rows, order + 1])
-    W_finish = np.where(forward, W[rows, order + 1], W[rows, order])
-    length = np.abs(finish - start)
-    seen_low = np.where(forward, table.beta_low[order], -table.beta_high[order])
-    seen_high = np.where(forward, table.beta_high[order], -table.beta_low[order])
+    # the blocks in the ground's order (+s), each seen in the lane's direction of motion
+    W_finish = np.where(forward, W[:, 1:], W[:, :-1])
+    length = np.diff(places, axis=1)
+    seen_low = np.where(forward, table.beta_low, -table.beta_high)
+    seen_high = np.where(forward, table.beta_high, -table.beta_low)
     friction_angle = np.arctan(mu)[:, None]
     falling, rising = seen_high <= friction_angle, seen_low >= friction_angle
     mixed = ~(falling | rising)
@@ -407,11 +428,14 @@ def _events(lanes: _Spline, end):
     slack_down = gain * np.maximum(mu[:, None] - np.sin(seen_low), 0.0)
     slack_up = gain * np.maximum(np.sin(seen_high), 0.0)
     moving = length > 0.0
-    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W_start, W_finish) <= slack_down)))
-    largest = (np.maximum(W_start, W_finish) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
-    convex = table.convex[order]
-    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low[order] - largest * convex <= 0.0)
+    stop = moving & ((falling & (W_finish <= 0.0)) | (mixed & (np.minimum(W[:, :-1], W[:, 1:]) <= slack_down)))
+    largest = (np.maximum(W[:, :-1], W[:, 1:]) + np.where(mixed, slack_up, 0.0)) * np.exp(2.0 * mu_curved * seen_high)
+    convex = table.convex
+    lift = moving & curved[:, None] & (convex > 0.0) & (g[:, None] * table.cos_low - largest * convex <= 0.0)
     pending = stop | lift
+    backwards = d < 0
+    pending[backwards] = pending[backwards, ::-1]  # a column per block, in the order of motion
+    blocks = edges.size - 1
     kind = np.full(d.size, _END)
     s_event = end.astype(float).copy()
     undecided = np.ones(d.size, dtype=bool)
@@ -421,24 +445,26 @@ def _events(lanes: _Spline, end):
             break
         column = np.argmax(pending[rows_left], axis=1)
         pending[rows_left, column] = False
+        ahead = d[rows_left] > 0
+        block = np.where(ahead, column, blocks - 1 - column)
+        first, last = np.where(ahead, block, block + 1), np.where(ahead, block + 1, block)  # its edges in motion
         found, where, what = _search(
-            lanes.take(rows_left), order[rows_left, column], start[rows_left, column], finish[rows_left, column],
-            W_start[rows_left, column], W_finish[rows_left, column],
-        )  # fmt: skip
+            lanes.take(rows_left), block, places[rows_left, first], places[rows_left, last], W[rows_left, last]
+        )
         chosen = rows_left[found]
         kind[chosen], s_event[chosen], undecided[chosen] = what[found], where[found], False
     return kind, s_event
 
 
-def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
+def _search(lanes: _Spline, block, start, finish, W_finish):
     """The first stop or lift-off in ``[start, finish]`` (in the order of motion) of block ``block``:
     ``W`` and ``N`` at the block's nodes and the middles of its pieces, then the root by the Illinois method."""
     table = lanes.table
     count = table.edges[block + 1] - table.edges[block]
     width = int(np.max(count))
     index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
-    J = table.at_nodes(lanes.c, lanes.f, index)
-    F = table.integrand(lanes.e[:, None], lanes.f[:, None], table.slopes[index])
+    J = table.at_nodes(lanes.weights, index)
+    F = table.integrand_at(lanes.e[:, None], lanes.f[:, None], index)
     middle = index[:, :-1]
     J_middle = 0.5 * (J[:, :-1] + J[:, 1:]) + table.step * (F[:, :-1] - F[:, 1:]) / 8.0
     s_nodes = table.nodes[index]
@@ -471,29 +497,27 @@ def _search(lanes: _Spline, block, start, finish, W_start, W_finish):
     found = events.any(axis=1)
     rows = np.arange(block.size)
     first = np.argmax(events, axis=1)
-    previous = np.full(block.size, -1)
-    for column in range(places.shape[1]):  # the last sample inside before the event
-        previous = np.where(inside[:, column] & (column < first), column, previous)
+    before = inside & (np.arange(places.shape[1]) < first[:, None])  # the last sample inside before the event
+    previous = np.where(before.any(axis=1), places.shape[1] - 1 - np.argmax(before[:, ::-1], axis=1), -1)
     left = np.where(previous >= 0, places[rows, np.maximum(previous, 0)], start)
     right = places[rows, first]
     what = np.full(block.size, _END)
     where = right.copy()
     if found.any():
         chosen = np.flatnonzero(found)
-        part = lanes.take(chosen)
-        a, b = left[chosen], right[chosen]
+        a, b = left[chosen], right[chosen]  # on one piece of the grid
         is_stop, is_lift = stops[chosen, first[chosen]], lifts[chosen, first[chosen]]
         where[chosen] = b
         what[chosen] = np.where(is_stop, _STOP, _LIFT)
-        for mask, function in ((is_stop, _Spline.W), (is_lift, _Spline.normal)):  # J to ~1e-12 (Hermite)
+        for mask, function in ((is_stop, 0), (is_lift, 1)):  # W or N/W, J to ~1e-12 (Hermite)
             rows = np.flatnonzero(mask)
             if rows.size:
-                part = lanes.take(chosen[rows])
-                where[chosen[rows]] = _root(lambda s, part=part, function=function: function(part, s), a[rows], b[rows])
+                on_pieces = lanes.take(chosen[rows]).on_pieces(0.5 * (a[rows] + b[rows]))
+                where[chosen[rows]] = _root(on_pieces[function], a[rows], b[rows])
         both = np.flatnonzero(is_stop & is_lift)  # both in one bracket: the lift-off if it comes first
         if both.size:
             part = lanes.take(chosen[both])
-            lift = _root(part.normal, a[both], b[both])
+            lift = _root(part.on_pieces(0.5 * (a[both] + b[both]))[1], a[both], b[both])
             earlier = part.d * lift < part.d * where[chosen[both]]
             where[chosen[both]] = np.where(earlier, lift, where[chosen[both]])
             what[chosen[both]] = np.where(earlier, _LIFT, _STOP)
@@ -548,15 +572,15 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
     sigma, weights = legendre(END_NODES)
     ends = ((low, np.where(split, edges[np.clip(first, 0, edges.size - 1)], high)),
             (np.where(split, edges[np.clip(last, 0, edges.size - 1)], high), high))  # fmt: skip
+    J_event = lanes.J(s_event)
     for a, b in ends:
         span = (b - a)[:, None]
         s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
-        v2, normal, amplification = lanes.state(s, exact=False)
+        J = lanes.J(s, exact=False)
         near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
-        if near.any():  # near a stop, W from the stop itself, where it is 0
-            W = 2.0 * lanes.g[:, None] * (lanes.table.J(lanes.c, lanes.f, lanes.e, s, exact=False)
-                                          - lanes.table.J(lanes.c, lanes.f, lanes.e, s_event)[:, None])  # fmt: skip
-            v2 = np.where(near, np.maximum(W, 0.0) * np.exp(2.0 * lanes.e[:, None] * table.quintic(s)), v2)
+        W = np.where(near, J - J_event[:, None], J - lanes.J0[:, None])  # near a stop, W from the stop, where it is 0
+        W = np.where(near, 0.0, lanes.W0[:, None]) + 2.0 * lanes.g[:, None] * W
+        v2, normal, amplification = lanes.state_with(s, W)
         total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
         offer((v2, normal, amplification), s, span > 0.0)
     # the blocks between, on their shared Gauss nodes: the columns of the lanes' runs of them
@@ -566,7 +590,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         part = lanes.take(inside)
         begin, stop = int(first[inside].min()) * BLOCK_NODES, int(last[inside].max()) * BLOCK_NODES
         columns = slice(begin, stop)
-        J = table.on_grid(part.c, part.f, table.fixed_P[:, columns], table.fixed_Q[:, columns])
+        J = table.on_grid(part.weights, table.fixed_P[:, columns], table.fixed_Q[:, columns])
         node = np.arange(begin, stop)
         mine = (node >= first[inside][:, None] * BLOCK_NODES) & (node < last[inside][:, None] * BLOCK_NODES)
         W = part.W0[:, None] + 2.0 * part.g[:, None] * (J - part.J0[:, None])
@@ -586,8 +610,8 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
             best[row, inside] = np.where(better, value[here, column], best[row, inside])
             place[row, inside] = np.where(better, positions[here, column], place[row, inside])
     # the leg's ends themselves
-    for s in (lanes.s0, s_event):
-        v2, normal, amplification = lanes.state(s)
+    for s, W in ((lanes.s0, lanes.W0), (s_event, lanes.W0 + 2.0 * lanes.g * (J_event - lanes.J0))):
+        v2, normal, amplification = lanes.state_with(s, W)
         if s is s_event:
             v2 = np.where(stopped, 0.0, v2)
             normal = np.where(stopped, np.cos(table.quintic(s)), normal)
