@@ -34,6 +34,40 @@ def dense(survey, spacing=1.0):
 # --- the default reading -------------------------------------------------------------------
 
 
+def _block_on_curve_then_flat_then_counter_slope(release, mu, g=9.81):
+    """Where a block stops on z = 400 (1 − x/600)² to x = 600, level to 900, then rising at 0.15:
+    d(v²)/ds = 2g sin β − 2µ (g cos β + κ v²) on the curve (scipy), v² less 2µg · 300 m on the
+    level, times e^(−2µ Δβ) at the concave corner (SPEC §3.1), and the closed form up the plane."""
+    from scipy.integrate import solve_ivp
+
+    def rate(x, state):
+        dz, d2z = -800.0 / 600.0 * (1.0 - x / 600.0), 800.0 / 600.0**2
+        secant = math.sqrt(1.0 + dz * dz)
+        sin, cos, curvature = -dz / secant, 1.0 / secant, d2z / secant**3
+        return [(2.0 * g * sin - 2.0 * mu * (g * cos + curvature * state[0])) * secant]
+
+    curve = solve_ivp(rate, (release, 600.0), [0.0], method="DOP853", rtol=1e-12, atol=1e-12)
+    level = curve.y[0, -1] - 2.0 * mu * g * 300.0
+    rise = math.atan(0.15)
+    up = level * math.exp(-2.0 * mu * rise) / (2.0 * g * (math.sin(rise) + mu * math.cos(rise)))
+    return 900.0 + up * math.cos(rise)
+
+
+def test_dense_exact_points_on_a_curve_with_a_break_of_slope_are_read_without_ringing():
+    """A spline through the points rang at the concave break: it bent convex on either side, and
+    threw the block off twice in front of a corner nothing can take off from (peak N/W 9.0), and
+    it stopped 4 m beyond where it does. Smoothed until it does not ring (1 mm), it is the block
+    on the ground the points sample (a new user's case)."""
+    x = np.arange(0.0, 1500.0 + 1.0, 2.0)
+    z = np.where(x <= 600.0, 400.0 * (1.0 - x / 600.0) ** 2, np.maximum(0.0, 0.15 * (x - 900.0)))
+    case = profile_case(np.column_stack((x, np.round(z, 6))), release={"x": 10.0}, friction={"mu": 0.3})
+    result = runout.simulate(case)
+    assert result.reading == "smooth"
+    assert 0.0 < result.smoothing_rms <= 0.01
+    assert not result.flights
+    assert result.stop[0] == pytest.approx(_block_on_curve_then_flat_then_counter_slope(10.0, 0.3), abs=0.01)
+
+
 def test_dense_exact_points_on_planes_are_planes_and_on_a_curve_a_spline():
     x, z = dense(CHUTE)
     planes = profile_case(np.column_stack((x, z))).problem.track.ground

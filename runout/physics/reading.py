@@ -35,6 +35,7 @@ from .survey import (
     noise_level,
     smoothing_for,
     straightened,
+    turns,
 )
 
 READINGS = ("polyline", "smooth")
@@ -48,6 +49,12 @@ MOST_FITTED = 5000
 PLANE_POINTS = 10
 #: Planes fitted to points may leave them by this many times the smoothing (RMS) at most.
 FITTED_MISFIT = 2.0
+#: A spline through exact points rings where it bends against them by this fraction of their sharpest bend.
+RINGING = 0.1
+#: The points either side of one whose turns say which way the ground bends about it.
+NEIGHBOURS = 3
+#: The smoothings [m] tried, tenfold from 1 µm, for exact points a spline through them would ring on.
+UNRINGING = tuple(10.0**power for power in range(-6, 0))
 
 
 class ReadingError(ValueError):
@@ -79,7 +86,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     noise = smoothing_for(x, z, noise_floor)
     if not is_noisy(x, z, noise):
         if not is_exact_plane_wise(x, z):
-            return checked(SplineGround(x, z, noise), band)
+            return checked(without_ringing(x, z, noise), band)
         kept = straightened(x, z, height_step(z))  # dense planes to their rounding: its turns make no corners
         return PolylineGround(x[kept], z[kept], survey=(x, z))
     if x.size <= MOST_FITTED:
@@ -87,6 +94,27 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
         if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(fitted.x, fitted.z, noise):
             return fitted
     return checked(SplineGround(x, z, noise), band)
+
+
+def without_ringing(x, z, smoothing: float) -> SplineGround:
+    """A spline through dense exact points (``smoothing`` [m], their tiny noise), smoothed more where
+    it rings: at a break of slope among them (a curve run into a plane) a spline through the points
+    overshoots, and bends against them on either side, by a quarter of the break's bend at the
+    next point (a convex bump before a concave break, which throws a fast block off the ground).
+    The smoothing is raised tenfold (:data:`UNRINGING`) until no point has the spline bending
+    the other way than the points turn about it (their turns at it and :data:`NEIGHBOURS` either
+    side: a break rounded bends its neighbours its own way) by more than :data:`RINGING` of their
+    sharpest bend."""
+    steps = np.diff(x)
+    bends = turns(x, z) / (0.5 * (steps[:-1] + steps[1:]))  # [1/m], positive concave, as the ground's curvature
+    about = np.convolve(bends, np.ones(2 * NEIGHBOURS + 1), mode="same")
+    sharpest = float(np.max(np.abs(bends), initial=0.0))
+    for tried in (smoothing, *(value for value in UNRINGING if value > smoothing)):
+        ground = SplineGround(x, z, tried)
+        curvature = ground.curvature_at_x(x[1:-1])
+        if not np.any((curvature * about < 0.0) & (np.abs(curvature) > RINGING * sharpest)):
+            return ground
+    return ground
 
 
 def has_sharp_break(x, z, noise: float) -> bool:
