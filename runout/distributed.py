@@ -11,7 +11,9 @@ imports Dask until a client is asked for: a call without one runs as it always d
 from __future__ import annotations
 
 import contextlib
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 
@@ -88,7 +90,7 @@ def local_client(workers: int):
 
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SPAWN_ENVIRON}
     start = {"distributed.worker.multiprocessing-method": START_METHOD, "distributed.nanny.pre-spawn-environ": environ}
-    with dask.config.set({**WORKER_CONFIG, **start}):
+    with dask.config.set({**WORKER_CONFIG, **start}), _interrupts_ignored():
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
             silence_logs=logging.CRITICAL,
@@ -99,6 +101,21 @@ def local_client(workers: int):
             yield client
     finally:
         cluster.close()
+
+
+@contextlib.contextmanager
+def _interrupts_ignored():
+    """SIGINT ignored while the block runs (in the main thread; in another, as it is): the workers
+    started in it inherit that, so that Ctrl-C, which the terminal sends to them too, is this
+    process's to act on (it ends them) instead of each one's (a traceback each, and a slow end)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _one_thread_per_pool() -> None:
@@ -173,6 +190,6 @@ def _on_workers(function: Callable, chunks: Iterator, client, progress) -> Itera
             done[number] = future
             if progress is not None:
                 progress(size)
-    finally:
-        if running or done:
+    finally:  # a closed client (the caller gone first: a broken pipe) has no chunks left to cancel
+        if (running or done) and client.status == "running":
             client.cancel(list(running) + list(done.values()))

@@ -244,6 +244,8 @@ def test_a_worker_that_dies_costs_its_chunk_a_retry_and_no_result(tmp_path):
 
 
 def test_ctrl_c_stops_the_local_workers(tmp_path):
+    """Ctrl-C reaches the whole process group, the workers too: the call ends them, at once and
+    without a traceback (each worker printed its own, and the call took 4 s more to end)."""
     import signal
 
     import psutil
@@ -254,7 +256,9 @@ def test_ctrl_c_stops_the_local_workers(tmp_path):
         "uncertain: {friction.mu: {dist: uniform, low: 0.2, high: 0.4}}\n"
     )
     command = [str(Path(sys.executable).with_name("runout")), "probabilistic", str(case), "--samples", "10000000"]
-    process = subprocess.Popen([*command, "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [*command, "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
     parent = psutil.Process(process.pid)
     deadline = time.monotonic() + 60
     while len(parent.children(recursive=True)) < 2 and time.monotonic() < deadline:
@@ -262,10 +266,12 @@ def test_ctrl_c_stops_the_local_workers(tmp_path):
     time.sleep(1.0)  # the workers at their chunks
     workers = parent.children(recursive=True)
     assert len(workers) >= 2
-    process.send_signal(signal.SIGINT)
+    interrupted = time.monotonic()
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal sends it
     _, stderr = process.communicate(timeout=30)
-    assert process.returncode != 0
-    assert "Traceback" not in stderr, stderr
+    assert time.monotonic() - interrupted < 3.0
+    assert process.returncode == 1
+    assert stderr.strip() == "Aborted!"
     gone, alive = psutil.wait_procs(workers, timeout=15)
     assert alive == []
 
@@ -330,3 +336,30 @@ def test_chunks_done_in_any_order_come_back_in_order_and_none_is_lost(monkeypatc
     chunks = [list(range(start, start + 4)) for start in range(0, 40, 4)]
     found = [item for chunk in ordered(lambda chunk: [2 * item for item in chunk], chunks, _Client()) for item in chunk]
     assert found == [2 * item for item in range(40)]
+
+
+def test_a_broken_pipe_on_workers_ends_quietly(tmp_path):
+    """``| head -1`` closes the output: the call ends with status 0 and nothing on stderr (the
+    chunks' generator, finalised after the client had closed, printed a traceback)."""
+    documents = profile_cases(2100, bad=2500)
+    path = tmp_path / "many.yaml"
+    path.write_text(documents)
+    runout_command = str(Path(sys.executable).with_name("runout"))
+    shell = f"{runout_command} simulate {path} --format csv --workers 2 | head -1"
+    done = subprocess.run(["bash", "-c", f"set -o pipefail; {shell}"], capture_output=True, text=True, timeout=120)
+    assert done.stdout.startswith("name,")
+    assert done.stderr == ""
+    assert done.returncode == 0
+
+
+def test_more_workers_than_cores_are_as_many_as_the_cores_with_a_note():
+    """``--workers 500`` on two cores started 500 processes, silently, for over 30 s."""
+    from runout.cli.workers import _cores
+
+    asked = _cores() + 1
+    result = invoke("simulate", SPIRAL, "--format", "json", "--workers", asked)
+    assert result.exit_code == 0
+    assert result.stderr.splitlines() == [
+        f"note: --workers {asked}: this machine has {_cores()} cores, and runs a worker on each"
+    ]
+    assert json.loads(result.stdout) == json.loads(invoke("simulate", SPIRAL, "--format", "json").stdout)

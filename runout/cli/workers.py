@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import os
 
 import click
 from click.core import ParameterSource
@@ -58,8 +59,16 @@ def _client(stack: contextlib.ExitStack, workers: int, address: str | None, star
         from ..distributed import DaskUnavailable, SchedulerUnreachable, connect, local_client
 
         option = f"--workers {workers}" if address is None else "--dask"
+        if address is None and workers > (cores := _cores()):
+            click.echo(f"note: {option}: this machine has {cores} cores, and runs a worker on each", err=True)
+            workers = cores
         try:
             started["client"] = stack.enter_context(local_client(workers) if address is None else connect(address))
         except (DaskUnavailable, SchedulerUnreachable) as error:
             raise WorkersUnavailable(f"{option}: {error}") from None
     return started["client"]
+
+
+def _cores() -> int:
+    """The cores this process may run on (at least 1)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
