@@ -58,8 +58,8 @@ class PolylineGround(MadeFromInputs):
 
     @cached_property
     def plane_slopes(self) -> np.ndarray:
-        """Slope of each plane [rad], positive downhill in +x."""
-        return np.arctan(-np.diff(self.z) / np.diff(self.x))
+        """Slope of each plane [rad], positive downhill in +x; a level plane's is 0, not −0."""
+        return np.arctan(-np.diff(self.z) / np.diff(self.x)) + 0.0
 
     @cached_property
     def _slopes_with_extensions(self) -> np.ndarray:
