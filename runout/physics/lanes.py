@@ -116,8 +116,7 @@ class RunoutLanes:
 
         def rhs(y, yp):
             slope_angle, curvature = track.geometry(y)
-            normal = np.cos(slope_angle) + centripetal * yp * yp * curvature  # N/W
-            resist = law.resistance(normal, yp)
+            _, resist = _normal_and_resistance(law, centripetal, slope_angle, curvature, yp)
             return np.sin(slope_angle) - resist, resist * yp
 
         def observe(y, yp):
@@ -129,6 +128,20 @@ class RunoutLanes:
                 return np.stack((yp, normal / cos_slope, normal))
 
         return rhs, observe
+
+    def on_ground(self, lanes, slope_angle, curvature, yp):
+        """``y''`` and ``N/W`` of the lanes ``lanes`` at the speeds ``yp`` on ground of the slope seen
+        ``slope_angle`` [rad] and the curvature ``curvature`` (times ℓ) given: the equations of motion
+        where the caller chooses the geometry (a corner's side the block is on)."""
+        law, centripetal = self.friction.take(lanes), self.centripetal[lanes]
+        normal, resist = _normal_and_resistance(law, centripetal, slope_angle, curvature, yp)
+        return np.sin(slope_angle) - resist, normal
+
+
+def _normal_and_resistance(law, centripetal, slope_angle, curvature, yp):
+    """``N/W = cos β + y'² κℓ`` (the curvature term where ``centripetal`` is 1) and ``T/W`` of the law."""
+    normal = np.cos(slope_angle) + centripetal * yp * yp * curvature
+    return normal, law.resistance(normal, yp)
 
 
 @dataclass(frozen=True)
