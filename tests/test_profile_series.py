@@ -138,3 +138,24 @@ def test_a_smooth_readings_foot_is_one_row_where_nothing_changes():
     result = runout.simulate(runout.read_cases(str(path))[0])
     history = result.history(1.0)
     assert np.count_nonzero(history["t"] == result.t_foot) == 1
+
+
+def test_an_unbounded_run_out_beyond_a_survey_has_its_history_on_the_clock():
+    """Without friction the run beyond the survey never ends: its history lasts as long again as
+    the motion before it (as on the other tracks), every ``dt`` on the run's clock."""
+    spec = {"name": "µ = 0", "track": {"profile": {"points": BREAK}}, "release": {"x": 0}, "friction": {"mu": 0.0}}
+    result = runout.simulate(runout.case_from_dict(spec))
+    assert result.motion == "unbounded"
+    history = result.history(1.0)
+    beyond = result.run.flat_start[0]
+    assert_allclose(history["t"][-1], 2.0 * beyond, rtol=1e-15)
+    on_clock = history["t"][(history["t"] > beyond) & (history["t"] < 2.0 * beyond)]
+    assert on_clock.size > 10 and np.allclose(on_clock, np.round(on_clock), rtol=0.0, atol=1e-9)
+
+
+def test_a_dt_too_fine_for_a_profile_is_refused_with_the_smallest_allowed():
+    from runout.physics.history import TooManyRows
+
+    result = runout.simulate(case("hump"))
+    with pytest.raises(TooManyRows, match=r"choose dt >= 3\.22e-05 s"):
+        result.history(1e-6)

@@ -118,6 +118,16 @@ def _at_rest(result: Runout) -> History:
     return History(**{key: np.array([value]) for key, value in row.items()})
 
 
+def check_rows(duration: float, dt: float | None) -> None:
+    """Refuses a ``dt`` [s] that would give more than ``MAX_ROWS`` rows over ``duration`` [s] (:class:`TooManyRows`,
+    with the smallest ``dt`` allowed)."""
+    if dt is not None and duration / dt > MAX_ROWS:
+        raise TooManyRows(
+            f"dt = {dt:g} s would give {duration / dt:.3g} rows over the {duration:.4g} s of motion;"
+            f" at most {MAX_ROWS:,} are written: choose dt >= {duration / MAX_ROWS:.3g} s"
+        )
+
+
 def time_history(problem: Problem, dt: float | None = None, rows: int | None = None, settings: Settings = Settings()):
     """The :class:`~.runout.Runout` of ``problem`` and its :class:`History` (method of curvature).
 
@@ -131,17 +141,13 @@ def time_history(problem: Problem, dt: float | None = None, rows: int | None = N
     if isinstance(result, Exception):
         raise result
     if hasattr(result, "history") and result.released:  # a track family with a motion of its own
-        return result, result.history(dt if dt is not None or rows is None else result.t_stop / rows)
+        return result, result.history(dt if dt is not None or rows is None else result.history_duration / rows)
     if outcome is None:
         return result, _at_rest(result)
     duration = 2.0 * result.t_foot if result.unbounded else result.t_stop
     if rows is not None and dt is None:
         dt = duration / rows
-    if dt is not None and duration / dt > MAX_ROWS:
-        raise TooManyRows(
-            f"dt = {dt:g} s would give {duration / dt:.3g} rows over the {duration:.4g} s of motion;"
-            f" at most {MAX_ROWS:,} are written: choose dt >= {duration / MAX_ROWS:.3g} s"
-        )
+    check_rows(duration, dt)
     parts = [_curve_rows(problem, lanes, outcome, dt)]
     if result.reached_foot:
         parts.append(_flat_rows(result, dt))

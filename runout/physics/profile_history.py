@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .history import MAX_ROWS, History
+from .history import History, check_rows
 from .profile_motion import ProfileRunout
 from .profile_runout import GroundPhase
 from .survey import SAME_POINT
@@ -139,8 +139,7 @@ def _flat_rows(run: ProfileRunout, dt) -> dict:
     """The horizontal run-out beyond the survey, in closed form from where it begins."""
     start, s0, speed0, direction = run.flat_start
     ground, law, g = run.problem.track.ground, run.problem.friction, run.problem.gravity
-    _, duration = law.flat_runout(speed0, g)
-    end = start + (start if np.isinf(duration) else duration)
+    end = run.history_duration
     times = _times(start, end, dt, np.linspace(start, end, 100))
     distance, speed, acceleration = law.flat_motion(speed0, g, times - start)
     x, z = ground.position(s0)
@@ -171,8 +170,7 @@ def profile_history(run: ProfileRunout, dt: float | None = None) -> History:
     """The history of a run on a profile solved with ``record=True``: the parts of the motion one after
     the other, the rows of an event where the motion changes at once (a corner, a take-off, a landing,
     a reversal) a pair at the same time, before and after, and one row where nothing changes."""
-    if dt is not None and run.t_stop / dt > MAX_ROWS:
-        raise ValueError(f"dt = {dt:g} s would give {run.t_stop / dt:.3g} rows; at most {MAX_ROWS:,} are written")
+    check_rows(run.history_duration, dt)
     parts = [_phase_rows(run, phase, dt) for phase in run.phases]
     parts += [_flight_rows(run, flight, dt) for flight in run.flights]
     if run.flat_start is not None:

@@ -44,6 +44,12 @@ class ProfileRunout(Runout):
         return profile_history(self, dt)
 
     @property
+    def history_duration(self) -> float:
+        """The time [s] its history covers: to the stop, or for an unbounded run-out beyond the survey
+        as long again as the motion before it took."""
+        return 2.0 * self.flat_start[0] if self.unbounded else self.t_stop
+
+    @property
     def unbounded(self) -> bool:
         return self.end == "unbounded"
 
