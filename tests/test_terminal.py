@@ -37,6 +37,19 @@ def test_a_reader_that_stops_early_ends_the_run_quietly(tmp_path, output_format)
     assert stderr == ""
 
 
+def test_a_reader_that_stops_early_after_an_error_line_gets_status_1(tmp_path):
+    """An invalid case told of on standard error before the reader stopped: the status says so
+    (it was 0, and a script reading it missed the error it had been shown)."""
+    cases = many_planes(tmp_path / "many.yaml", 50)
+    cases.write_text(cases.read_text() + "---\ntrack: {plane: {slope_deg: 95, height: 100}}\nfriction: {mu: 0.3}\n")
+    command = [sys.executable, "-m", "runout", "simulate", str(cases), "--format", "jsonl"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    stderr = process.stderr.read().decode()
+    assert process.wait(timeout=60) == 1
+    assert stderr.startswith("error: ") and "document 51: track.plane.slope_deg" in stderr
+
+
 def test_debug_is_accepted_after_the_subcommand(monkeypatch):
     result = CliRunner().invoke(main, ["simulate", EXAMPLE2, "--format", "jsonl", "--debug"])
     assert result.exit_code == 0, result.output

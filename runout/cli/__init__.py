@@ -69,7 +69,8 @@ class LazyGroup(click.Group):
     def invoke(self, ctx):
         """No Python traceback for the user: an unexpected error is one line (``--debug`` shows it).
 
-        A reader that stops early (``runout simulate ... | head -1``) ends the run quietly, status 0.
+        A reader that stops early (``runout simulate ... | head -1``) ends the run quietly: status 0,
+        or 1 if an error line was written before (a case invalid).
         """
         try:
             return super().invoke(ctx)
@@ -77,7 +78,7 @@ class LazyGroup(click.Group):
             raise
         except BrokenPipeError:
             _discard_standard_output()
-            ctx.exit(0)
+            ctx.exit(1 if (ctx.obj or {}).get("errors") else 0)
         except Exception as error:
             if (ctx.obj or {}).get("debug"):
                 raise

@@ -78,6 +78,13 @@ def where(case) -> str:
     return f"{case.source}: document {case.document}" if case.document else case.source
 
 
+def reported(context) -> None:
+    """Count an error line in the call's options (``ctx.obj``): the exit status of a call its
+    reader stops early (a broken pipe) says that it has had one."""
+    if context is not None and isinstance(context.obj, dict):
+        context.obj["errors"] = context.obj.get("errors", 0) + 1
+
+
 class Errors:
     """Invalid cases of one call: each one line on standard error; the exit status at the end.
 
@@ -98,6 +105,7 @@ class Errors:
         hint = "; rerun with --debug and report it" if internal else ""
         say(f"error: {error}{context}{hint}")
         self.count += 1
+        reported(click.get_current_context(silent=True))
 
     @property
     def exit_status(self) -> int:
