@@ -253,3 +253,21 @@ def test_friction_set_on_a_profile_case_is_what_its_document_gives():
     assert rising.warnings  # held on the rising ground: warned of
     (refused,) = cases_at(rising, {"friction.mu": [0.1]})
     assert isinstance(refused, runout.CaseError) and "rises from the release" in str(refused)
+
+
+def test_a_sweep_whose_lanes_end_their_searches_on_the_last_piece_of_the_ground():
+    """Lanes with fewer pieces to search than the widest of their batch were padded with their end
+    node, whose middle was read one past the ground's table on its last block: 2 of 100 values of
+    µ (17 of 1000) failed with "no finite number" on a new user's dense parabola run into a plain."""
+    x = np.arange(0.0, 1500.0 + 1.0, 2.0)
+    z = np.where(x <= 600.0, 400.0 * (1.0 - x / 600.0) ** 2, 0.0)
+    points = np.column_stack((x, np.round(z, 6))).tolist()
+    case = runout.case_from_dict(
+        {"track": {"profile": {"points": points}}, "release": {"x": 10.0}, "friction": {"mu": 0.3}}
+    )
+    mus = np.linspace(0.2, 0.6, 100)
+    exact = runout.sweep_mu(case, mus, method="exact", errors="return")
+    assert not [row for row in exact if isinstance(row, Exception)]
+    curvature = runout.sweep_mu(case, mus, method="curvature", tol=TIGHT.tolerance)
+    for name in ("stop_x", "v_max", "t_stop"):
+        assert_allclose(exact.column(name), curvature.column(name), rtol=RTOL, err_msg=name)

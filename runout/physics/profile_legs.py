@@ -465,7 +465,9 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
     index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
     J = table.at_nodes(lanes.weights, index)
     F = table.integrand_at(lanes.e[:, None], lanes.f[:, None], index)
-    middle = index[:, :-1]
+    # a lane with fewer pieces than the widest has its end node again past them: its middles there are that node
+    piece = np.arange(width)[None, :] < count[:, None]
+    middle = np.where(piece, index[:, :-1], 0)
     J_middle = 0.5 * (J[:, :-1] + J[:, 1:]) + table.step * (F[:, :-1] - F[:, 1:]) / 8.0
     s_nodes = table.nodes[index]
     s_middle = 0.5 * (s_nodes[:, :-1] + s_nodes[:, 1:])
@@ -474,9 +476,11 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
     Js = np.empty_like(places)
     Js[:, 0::2], Js[:, 1::2] = J, J_middle
     slopes = np.empty_like(places)
-    slopes[:, 0::2], slopes[:, 1::2] = table.slopes[index], table.middle_slopes[middle]
+    slopes[:, 0::2] = table.slopes[index]
+    slopes[:, 1::2] = np.where(piece, table.middle_slopes[middle], slopes[:, 2::2])
     curvatures = np.empty_like(places)
-    curvatures[:, 0::2], curvatures[:, 1::2] = table.curvatures[index], table.middle_curvatures[middle]
+    curvatures[:, 0::2] = table.curvatures[index]
+    curvatures[:, 1::2] = np.where(piece, table.middle_curvatures[middle], curvatures[:, 2::2])
     forward = lanes.d[:, None] > 0
     backwards = ~forward[:, 0]
     for array in (places, Js, slopes, curvatures):
