@@ -31,7 +31,8 @@ def flow_figure(result):
     profile, travel = figure.subplots(1, 2, width_ratios=(1.5, 1))
     shots = result.snapshots(max(run.t_stop, 1e-9) / SNAPSHOTS)
     top = float(np.max(run.s)) * 1.1 + 50.0
-    line = np.linspace(min(0.0, float(np.min(run.s))) - 50.0, top, 800)
+    above = 50.0 if ground.surveyed else 0.0  # an analytic track has no ground above its top
+    line = np.linspace(min(0.0, float(np.min(run.s))) - above, top, 800)
     gx, gz = ground.position(line)
     profile.plot(gx, gz, color="0.3", lw=1.0, label="ground")
     relief = max(float(np.ptp(gz)), float(np.ptp(gx)) * 0.05, 1.0)

@@ -225,3 +225,22 @@ def test_a_flow_on_a_profile_with_a_counter_slope():
     assert result.block is not None
     assert result.front["x"] > result.centre_of_mass["x"] > result.tail["x"]
     assert result.volume_error < 1e-9
+
+
+def test_the_flow_figure_draws_the_ground_there_is():
+    """An analytic plane's top is the top of the mass: the figure drew 50 m of ground above it (a
+    new user's 150 m plane drawn up to 175 m); a surveyed ground goes on above the mass, and is drawn."""
+    from runout.plots_flow import flow_figure
+
+    def ground_line(document):
+        figure = flow_figure(runout.simulate(runout.case_from_dict(document)))
+        (line,) = [line for line in figure.axes[0].get_lines() if line.get_label() == "ground"]
+        return line.get_xydata()
+
+    plane = {"model": "flow", "track": {"plane": {"slope_deg": 28.0, "height": 150.0}}, "friction": {"mu": 0.35},
+             "release": {"length": 80.0, "thickness": 6.0, "shape": "cap"}, "flow": {"elements": 40}}  # fmt: skip
+    assert ground_line(plane)[:, 1].max() == pytest.approx(150.0, abs=1e-9)
+    points = [[0.0, 200.0], [300.0, 40.0], [400.0, 0.0], [900.0, 0.0]]
+    surveyed = {**plane, "track": {"profile": {"points": points}}, "release": {**plane["release"], "x": 100.0}}
+    drawn = ground_line(surveyed)
+    assert drawn[:, 0].min() < 100.0 - 40.0  # the survey above the mass's top, 50 m of it along the ground

@@ -93,9 +93,15 @@ class FlowGround:
     track: object
     curvature: bool = True
 
+    @property
+    def surveyed(self) -> bool:
+        """Whether the track is a surveyed ground (there is ground above the mass, up to the survey's
+        first point), not an analytic one (whose top is the top of the mass)."""
+        return hasattr(self.track, "ground")
+
     @cached_property
     def _end(self) -> float:
-        return math.inf if hasattr(self.track, "ground") else float(self.track.length)
+        return math.inf if self.surveyed else float(self.track.length)
 
     @cached_property
     def _foot(self) -> tuple[float, float]:
