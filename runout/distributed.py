@@ -64,10 +64,32 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT):
         raise SchedulerUnreachable(
             f"{address!r} is not a scheduler address: give SCHEME://HOST:PORT (tcp://10.0.0.5:8786) or HOST:PORT"
         )
+    if scheme == "tcp":
+        _refuse_if_refused(address.strip(), location, timeout)
     try:
         return distributed.Client(address.strip(), timeout=timeout)
-    except (OSError, ValueError, TimeoutError) as error:
+    except (OSError, TimeoutError) as error:
         raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})") from None
+    except Exception as error:  # something else answered (a web server: the dashboard's port, 8787)
+        raise SchedulerUnreachable(
+            f"what answered at {address} is not a Dask scheduler ({type(error).__name__}); a scheduler's address"
+            " is its tcp:// one (port 8786 by default), not its dashboard's"
+        ) from None
+
+
+def _refuse_if_refused(address: str, location: str, timeout: float) -> None:
+    """:class:`SchedulerUnreachable` at once if nothing listens at ``location`` (``host:port``): Dask's
+    client tries again and again until its timeout, even when every try is refused."""
+    import socket
+
+    from distributed.comm import parse_host_port
+
+    try:
+        socket.create_connection(parse_host_port(location), timeout=timeout).close()
+    except ConnectionRefusedError:
+        raise SchedulerUnreachable(f"no Dask scheduler answered at {address}: the connection was refused") from None
+    except OSError:  # an unknown host, a timeout: the client says so, in its own time
+        pass
 
 
 @contextlib.contextmanager

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import subprocess
 import sys
 import time
@@ -203,13 +204,33 @@ def test_without_dask_the_options_say_how_to_install_it(monkeypatch):
 def test_an_unreachable_scheduler_is_a_usage_error_within_seconds():
     start = time.perf_counter()
     result = invoke("probabilistic", str(CASES / "uncertain-spiral.yaml"), "--dask", "tcp://127.0.0.1:9")
-    assert time.perf_counter() - start < 15.0
+    assert time.perf_counter() - start < 1.0  # refused: at once (the client tried for its 5 s)
     assert result.exit_code == 2
-    assert result.stderr.startswith("Error: --dask: no Dask scheduler answered at tcp://127.0.0.1:9 within 5 s")
+    refused = "no Dask scheduler answered at tcp://127.0.0.1:9: the connection was refused"
+    assert result.stderr == f"Error: --dask: {refused}\n"
     for address in ("http://example.org", "no port"):
         result = invoke("simulate", SPIRAL, "--dask", address)
         assert result.exit_code == 2
         assert "is not a scheduler address" in result.stderr
+
+
+def test_a_web_server_at_the_address_is_no_scheduler():
+    """The dashboard's port instead of the scheduler's: what a web server answers was read as a
+    frame of 3 EiB (MemoryError), an internal error with exit 1."""
+    import threading
+
+    def answer(server):
+        while True:
+            connection, _ = server.accept()
+            connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
+            connection.close()
+
+    with socket.create_server(("127.0.0.1", 0)) as server:
+        threading.Thread(target=answer, args=(server,), daemon=True).start()
+        address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+        result = invoke("simulate", SPIRAL, "--dask", address)
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"Error: --dask: what answered at {address} is not a Dask scheduler")
 
 
 def test_workers_and_dask_together_are_refused():
