@@ -508,3 +508,19 @@ def test_the_profile_command_writes_the_survey_not_the_readings_vertices(tmp_pat
     assert result.exit_code == 0, result.stderr
     written = np.loadtxt(tmp_path / "out.csv", delimiter=",", skiprows=1)
     assert_allclose(written, np.column_stack((x, noisy)))
+
+
+def test_a_slow_creep_back_down_a_counter_slope_stops_just_past_its_foot():
+    """µ just under tan 8°: the block turns on the counter-slope and creeps back for 475 s, and a
+    step grown on the creep passed the stop just past the corner, 1.4 m beyond it (30 times the
+    4.8 cm the block runs onto the level), with exit 0 (a new user's Monte Carlo sample)."""
+    points = [[0.0, 104.23523844929036], [150.0, 17.6326980708465], [250.0, 0.0], [450.0, 0.0],
+              [550.0, 14.05408347023915]]  # fmt: skip
+    mu, release = 0.1404604566182883, 16.9843886964236
+    oracle = planes_oracle.run(points, mu, release_x=release)
+    case = profile_case(points, release={"x": release}, friction={"mu": mu})
+    result = runout.simulate(case)
+    assert result.reversals == oracle["reversals"] == 1
+    assert result.reach[0] == pytest.approx(oracle["reach"]["x"], abs=1e-6)
+    assert oracle["stop"]["x"] == pytest.approx(449.952, abs=1e-3)
+    assert result.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)

@@ -293,7 +293,11 @@ class CurvatureSolver:
         run.peaks.offer(start.lanes, values, tau)
         run.append_nodes(start.lanes, tau, before)
         run.append_nodes(start.lanes, tau, after)
-        return LaneState(start.lanes, tau, after[0], after[1], ypp, after[2], d, step[going], rates)
+        # the state has jumped (a corner: another slope, another speed), and with it the time the
+        # motion takes to change: the step starts again no longer than a start's (a step grown on a
+        # slow creep passed a stop just past a corner, 1.4 m beyond it)
+        step = np.minimum(step[going], self.settings.initial_step)
+        return LaneState(start.lanes, tau, after[0], after[1], ypp, after[2], d, step, rates)
 
     def _conclude(self, start: LaneState, first, root, at_event) -> None:
         """Lanes end at their located events ``first``, a step ``root`` after ``start``, in the states ``at_event``."""
