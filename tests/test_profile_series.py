@@ -17,12 +17,18 @@ HUMP = [[0, 200], [150, 80], [200, 70], [215, 72], [230, 60], [400, 0], [700, 0]
 VALLEY = [[0, 300], [428.4, 0], [600, 0], [875, 100.1], [1100, 182]]
 #: Steepest on the first plane: the fastest at the corner x = 100, before its loss of speed.
 BREAK = [[0, 100], [100, 0], [200, -10], [300, -10]]
-CASES = {"hump": (HUMP, 0.25), "valley": (VALLEY, 0.3), "break": (BREAK, 0.25)}
+#: 35° onto a level bench and 35° again (a new user's): the corner x = 100 is passed inside a phase,
+#: the row after it an ulp short of it, which read the plane it left.
+BENCH = [[0, 140.04150764194193], [100, 70.02075382097097], [130, 70.02075382097097], [230, 0], [730, 0]]
+CASES = {"hump": (HUMP, 0.25), "valley": (VALLEY, 0.3), "break": (BREAK, 0.25), "bench": (BENCH, 0.3)}
+#: The foot given, where the first level point is not it.
+FEET = {"bench": 230.0}
 
 
 def case(name):
     points, mu = CASES[name]
-    spec = {"name": name, "track": {"profile": {"points": points}}, "release": {"x": 0}, "friction": {"mu": mu}}
+    profile = {"points": points, **({"foot_x": FEET[name]} if name in FEET else {})}
+    spec = {"name": name, "track": {"profile": profile}, "release": {"x": 0}, "friction": {"mu": mu}}
     return runout.case_from_dict(spec)
 
 
@@ -159,3 +165,12 @@ def test_a_dt_too_fine_for_a_profile_is_refused_with_the_smallest_allowed():
     result = runout.simulate(case("hump"))
     with pytest.raises(TooManyRows, match=r"choose dt >= 3\.22e-05 s"):
         result.history(1e-6)
+
+
+def test_the_two_rows_of_an_instant_are_at_one_place(run):
+    """The row after a corner passed inside a phase was an ulp short of it, on the plane it left
+    (35° where the bench is level: a new user's case), and every check by its own x agreed."""
+    _, _, history = run
+    for before, after in event_pairs(history):
+        assert history["x"][after] == history["x"][before]
+        assert history["s"][after] == history["s"][before]

@@ -59,11 +59,14 @@ def _arrivals(phase: GroundPhase, times: np.ndarray) -> tuple:
     return tau[before], np.array([nodes.y[i][0] for i in before]), np.array([nodes.yp[i][0] for i in before])
 
 
-def _at_corner(ground, s: float) -> float:
-    """``s``, or the corner of the ground it is at to rounding (where a located corner event lies)."""
+def _at_corners(ground, s: np.ndarray) -> np.ndarray:
+    """``s``, each on the corner of the ground it is at to rounding (where a located corner event
+    lies: an ulp before it, the ground ahead of it would be read as the plane it leaves)."""
     corners = ground.corners
-    near = np.flatnonzero(np.abs(corners - s) <= SAME_POINT * max(ground.length, 1.0))
-    return float(corners[near[0]]) if near.size else s
+    above = np.clip(np.searchsorted(corners, s), 0, corners.size - 1)
+    below = np.maximum(above - 1, 0)
+    closer = np.where(np.abs(corners[below] - s) < np.abs(corners[above] - s), corners[below], corners[above])
+    return np.where(np.abs(closer - s) <= SAME_POINT * max(ground.length, 1.0), closer, s)
 
 
 def _phase_states(phase: GroundPhase, dt, time_unit: float) -> tuple:
@@ -91,7 +94,7 @@ def _phase_rows(run: ProfileRunout, phase: GroundPhase, dt) -> dict:
     time_unit, speed_unit = float(np.sqrt(scale / gravity)), float(np.sqrt(gravity * scale))
     tau, y, yp, arrived = _phase_states(phase, dt, time_unit)
     s = phase.origin + direction * y * scale
-    s[arrived] = [_at_corner(ground, value) for value in s[arrived]]
+    s = _at_corners(ground, s)  # the rows on arrival at a corner, and after it
     side = np.where(arrived, -direction, direction)  # of a corner: behind on arrival, ahead after
     slope, curvature = (np.asarray(value, dtype=float) for value in ground.geometry(s, side))
     ypp, normal = phase.outcome.system.on_ground(np.full(tau.size, lane), direction * slope, curvature * scale, yp)
