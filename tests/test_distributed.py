@@ -373,14 +373,10 @@ def test_a_broken_pipe_on_workers_ends_quietly(tmp_path):
     assert done.returncode == 0
 
 
-def test_more_workers_than_cores_are_as_many_as_the_cores_with_a_note():
+def test_more_workers_than_cores_are_as_many_as_the_cores_with_a_note(monkeypatch):
     """``--workers 500`` on two cores started 500 processes, silently, for over 30 s."""
-    from runout.cli.workers import _cores
-
-    asked = _cores() + 1
-    result = invoke("simulate", SPIRAL, "--format", "json", "--workers", asked)
+    monkeypatch.setattr("runout.cli.workers._cores", lambda: 2)
+    result = invoke("simulate", SPIRAL, "--format", "json", "--workers", 5)
     assert result.exit_code == 0
-    assert result.stderr.splitlines() == [
-        f"note: --workers {asked}: this machine has {_cores()} cores, and runs a worker on each"
-    ]
+    assert result.stderr.splitlines() == ["note: --workers 5: this machine has 2 cores, and runs a worker on each"]
     assert json.loads(result.stdout) == json.loads(invoke("simulate", SPIRAL, "--format", "json").stdout)
