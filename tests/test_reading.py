@@ -68,6 +68,63 @@ def test_dense_exact_points_on_a_curve_with_a_break_of_slope_are_read_without_ri
     assert result.stop[0] == pytest.approx(_block_on_curve_then_flat_then_counter_slope(10.0, 0.3), abs=0.01)
 
 
+def _block_on_parabola_into_a_plain(mu, g=9.81):
+    """The block released at rest on z = 200 (1 − x/400)² to x = 400, then level: d(v²)/ds =
+    2g sin β − 2µ (g cos β + κ v²) on the curve (scipy), v² less 2µg (x − 400) on the level;
+    its peak N/W = cos β + κ v²/g (on the curve), v_max and stop."""
+    from scipy.integrate import solve_ivp
+
+    def geometry(x):
+        dz = -(1.0 - x / 400.0)
+        secant = math.sqrt(1.0 + dz * dz)
+        return -dz / secant, 1.0 / secant, 1.0 / 400.0 / secant**3, secant
+
+    def rate(x, state):
+        sin, cos, curvature, secant = geometry(x)
+        return [(2.0 * g * sin - 2.0 * mu * (g * cos + curvature * state[0])) * secant]
+
+    x = np.linspace(0.0, 400.0, 4001)
+    (v2,) = solve_ivp(rate, (0.0, 400.0), [0.0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=x).y
+    cos, curvature = np.array([geometry(at)[1:3] for at in x]).T
+    return float(np.max(cos + curvature * v2 / g)), math.sqrt(v2.max()), 400.0 + v2[-1] / (2.0 * mu * g)
+
+
+def _parabola_into_a_plain(spacing, rounding=None, noise=0.0, seed=0):
+    x = np.arange(0.0, 1000.0 + spacing / 2, spacing)
+    z = np.where(x <= 400.0, 200.0 * (1.0 - x / 400.0) ** 2, 0.0) + np.random.default_rng(seed).normal(0, noise, x.size)
+    return np.column_stack((x, np.round(z / rounding) * rounding if rounding else z))
+
+
+@pytest.mark.parametrize("spacing, rounding", [(1.0, 0.01), (2.0, 0.01), (1.0, 0.001)])
+def test_dense_points_of_a_curve_rounded_finer_than_it_turns_are_a_curve(spacing, rounding):
+    """Every metre to 1 cm, the parabola turns 0.07° a point, less than its rounding can: each point is
+    within a step of the plane through its neighbours, and it was read as planes through every point
+    (peak N/W 1.00, the curvature's normal force gone; a new user's case). Straightened to its
+    rounding it is chords of a few points, all turning its way: a curve."""
+    case = profile_case(_parabola_into_a_plain(spacing, rounding), friction={"mu": 0.2}, release={"x": 0.0})
+    result = runout.simulate(case)
+    peak, v_max, stop = _block_on_parabola_into_a_plain(0.2)
+    assert result.reading == "smooth"
+    assert result.peak_N_over_W == pytest.approx(peak, rel=0.01)  # measured 0.6 % high at 1 m and 1 cm
+    assert result.v_max == pytest.approx(v_max, rel=1e-4)
+    assert result.stop[0] == pytest.approx(stop, abs=0.05)
+
+
+@pytest.mark.parametrize("noise, seed", [(0.05, 0), (0.05, 1), (0.05, 2), (0.05, 3), (0.2, 2)])
+def test_dense_noisy_points_of_a_curve_are_smoothed_not_fitted_with_planes(noise, seed):
+    """Every 5 m with 0.05 m of noise, planes fitted to the parabola turned by more than three times
+    the 8σ/L of a curve's, the old rule for a break of slope, and it was read as those planes (peak
+    N/W 1.00, v_max up to 0.7 % high; a new user's case). About each of their breaks a parabola fits
+    the points as well as the corner: no break, a curve, smoothed."""
+    case = profile_case(_parabola_into_a_plain(5.0, noise=noise, seed=seed), friction={"mu": 0.2}, release={"x": 0.0})
+    result = runout.simulate(case)
+    peak, v_max, stop = _block_on_parabola_into_a_plain(0.2)
+    assert result.reading == "smooth"
+    assert result.peak_N_over_W == pytest.approx(peak, rel=0.04)  # measured 0.8–3.4 % high: the noise the spline keeps
+    assert result.v_max == pytest.approx(v_max, rel=0.002)
+    assert result.stop[0] == pytest.approx(stop, abs=1.0)
+
+
 def test_dense_exact_points_on_planes_are_planes_and_on_a_curve_a_spline():
     x, z = dense(CHUTE)
     planes = profile_case(np.column_stack((x, z))).problem.track.ground

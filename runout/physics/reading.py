@@ -10,9 +10,9 @@
 
 The default is chosen from the data (:func:`read_survey`): fewer than
 :data:`~.survey.DENSE_POINTS` points are a survey of planes; more, exact and on planes with
-isolated breaks, too (a point within the heights' rounding step of the plane through its
-neighbours on it); exact and turning point after point (a densely sampled curve), smooth at
-their tiny noise; noisy, they are smoothed at their noise level, unless a few planes fit them
+isolated breaks, too (:func:`~.survey.is_exact_plane_wise`: planes to the heights' rounding,
+long or breaking apart); exact and turning chord after chord (a densely sampled curve), smooth
+at their tiny noise; noisy, they are smoothed at their noise level, unless a few planes fit them
 (:data:`PLANE_POINTS` points a plane or more) with a break of slope sharper than any curve
 their noise could hide (:func:`has_sharp_break`): then they are read as those planes, as a
 geologist would draw them.
@@ -28,6 +28,7 @@ from .polyline import PolylineGround
 from .profile import SplineGround
 from .survey import (
     DENSE_POINTS,
+    PLANE_POINTS,
     fit_planes,
     height_step,
     is_exact_plane_wise,
@@ -41,12 +42,10 @@ from .survey import (
 READINGS = ("polyline", "smooth")
 #: A smooth reading may leave the ground it reads by this much [m], or BAND_SMOOTHINGS × its smoothing if more.
 BAND, BAND_SMOOTHINGS = 0.5, 5.0
-#: Dense noisy points are read as fitted planes where they break SHARP times more sharply than a curve could.
-SHARP = 3.0
+#: Dense noisy points are read as fitted planes where a corner fits them better than a curve by SHARP σ² (5 σ).
+SHARP = 25.0
 #: Most points planes are fitted to by default (the fit takes O(n²)); more are smoothed.
 MOST_FITTED = 5000
-#: Fewest points per fitted plane, on average, for the points to be planes: fewer are a curve.
-PLANE_POINTS = 10
 #: Planes fitted to points may leave them by this many times the smoothing (RMS) at most.
 FITTED_MISFIT = 2.0
 #: A spline through exact points rings where it bends against them by this fraction of their sharpest bend.
@@ -91,7 +90,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
         return PolylineGround(x[kept], z[kept], survey=(x, z))
     if x.size <= MOST_FITTED:
         fitted = planes(x, z, noise, checked=False)
-        if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(fitted.x, fitted.z, noise):
+        if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(x, z, fitted.x, fitted.z, noise):
             return fitted
     return checked(SplineGround(x, z, noise), band)
 
@@ -117,13 +116,26 @@ def without_ringing(x, z, smoothing: float) -> SplineGround:
     return ground
 
 
-def has_sharp_break(x, z, noise: float) -> bool:
-    """Whether planes fitted to points with ``noise`` [m] break somewhere more sharply than a curve could
-    show: a curve of radius R read at noise σ is planes of length L ≈ √(8σR), turning by L/R = 8σ/L
-    each; a turn more than :data:`SHARP` times that, L the shorter plane, is a break of slope."""
-    slopes = np.arctan(-np.diff(z) / np.diff(x))
-    shorter = np.minimum(np.diff(x)[:-1], np.diff(x)[1:])
-    return bool(np.any(np.abs(np.diff(slopes)) > SHARP * 8.0 * noise / shorter))
+def has_sharp_break(x, z, vertex_x, vertex_z, noise: float) -> bool:
+    """Whether the planes (``vertex_x``, ``vertex_z``) fitted to points with ``noise`` σ [m] break
+    somewhere more sharply than a curve could: about a break, over the points of the shorter of
+    its two planes either side, the corner leaves the points less than the best parabola does by
+    more than :data:`SHARP` σ². A curve is a parabola there, and fits it as well as any corner
+    (the sum of squares of a parabola's misfit less a corner's was −44 to 6 σ² on a parabola's
+    planes at 0.02–0.2 m of noise); a break of slope is no parabola (over 20 000 σ² at a 30° turn
+    in 0.3 m of noise)."""
+    misfit = z - np.interp(x, vertex_x, vertex_z)
+    bounds = np.searchsorted(x, vertex_x)
+    for before, at, after in zip(bounds[:-2], bounds[1:-1], bounds[2:]):
+        half = min(at - before, after - at)
+        if half < 2:  # a parabola needs more than three points to leave them
+            continue
+        window = slice(at - half, at + half)
+        curve = np.polynomial.Polynomial.fit(x[window], z[window], 2)
+        by_curve, by_corner = np.sum((z[window] - curve(x[window])) ** 2), np.sum(misfit[window] ** 2)
+        if by_curve - by_corner > SHARP * noise * noise:
+            return True
+    return False
 
 
 def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:

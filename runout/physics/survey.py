@@ -196,19 +196,27 @@ def smoothing_for(x, z, noise_floor: float = 0.0) -> float:
     return rounded_up(max(noise_level(x, z), noise_floor))
 
 
-#: Points in a row that turn the same way (beyond their rounding) and so sample a curve, not corners.
+#: Breaks of slope in a row that turn the same way, with short planes between them, sample a curve.
 CURVE_RUN = 5
+#: Fewest points a plane between breaks of slope has, for the breaks to be corners: fewer, a curve's chords.
+PLANE_POINTS = 10
 
 
 def is_exact_plane_wise(x, z) -> bool:
-    """Whether dense exact points (to their rounding) are planes: no stretch of :data:`CURVE_RUN` points
-    in a row turns the same way (a sampled curve), the turns are isolated breaks of slope."""
-    turn = turns(x, z)
-    sign = np.where(np.abs(turn) > resolution_turn(x, height_step(z)), np.sign(turn), 0.0)
-    if sign.size < CURVE_RUN:
+    """Whether dense exact points (to their rounding) are planes: the planes they show to their
+    rounding (:func:`straightened`) have no :data:`CURVE_RUN` breaks in a row that turn the same
+    way with fewer than :data:`PLANE_POINTS` points on each plane between them. A sampled curve
+    straightens into chords √(8 δ R) long (δ the rounding step, R the radius), a few points each,
+    all turning its way, however little it turns from one point to the next (heights to 1 cm every
+    metre on a 400 m radius: 5.7 points a chord, 0.07° a point); planes are long, or break apart."""
+    kept = straightened(x, z, height_step(z))
+    if kept.size < CURVE_RUN + 2:
         return True
-    runs = np.lib.stride_tricks.sliding_window_view(sign, CURVE_RUN)
-    return not bool(np.any(np.all(runs == runs[:, :1], axis=1) & (runs[:, 0] != 0.0)))
+    sign = np.sign(turns(x[kept], z[kept]))
+    short = np.diff(kept)[1:-1] < PLANE_POINTS  # the planes between consecutive breaks
+    same = np.lib.stride_tricks.sliding_window_view(sign, CURVE_RUN)
+    shorts = np.lib.stride_tricks.sliding_window_view(short, CURVE_RUN - 1)
+    return not bool(np.any(np.all(same == same[:, :1], axis=1) & (same[:, 0] != 0.0) & np.all(shorts, axis=1)))
 
 
 def is_noisy(x, z, noise: float) -> bool:
@@ -300,13 +308,6 @@ def height_step(z) -> float:
         if np.all(np.abs(units - np.round(units)) <= 1e-9 * np.maximum(1.0, np.abs(units))):
             return step
     return 0.0
-
-
-def resolution_turn(x, step: float) -> np.ndarray:
-    """The largest turn [rad] at each interior point that heights rounded to ``step`` [m] can make
-    on planes that are truly one (each end of the shorter plane ±step/2)."""
-    shorter = np.minimum(np.diff(x)[:-1], np.diff(x)[1:])
-    return np.maximum(2.0 * step / shorter, COLLINEAR_TURN)
 
 
 def straightened(x, z, tolerance: float) -> np.ndarray:
