@@ -101,7 +101,8 @@ def local_client(workers: int):
     process start (a progress bar's). Their statistical profiler is off (:data:`WORKER_CONFIG`):
     sampling the stack of a run every 10 ms took a third more time than the run; and spawned
     workers trim freed memory as glibc does (:data:`SPAWN_ENVIRON`). The scheduler serves no web pages
-    (a second cluster on Dask's port 8787 warned that it was taken), and Dask logs nothing short of
+    (its health and metrics pages, on a free port: on Dask's 8787, taken by another cluster, it
+    warned on stderr that the port was taken), and Dask logs nothing short of
     critical: a run's failure is its own error line, and a worker's heartbeat cut off by Ctrl-C
     printed a traceback.
     """
@@ -115,7 +116,7 @@ def local_client(workers: int):
     with dask.config.set({**WORKER_CONFIG, **start}), _interrupts_ignored():
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-            silence_logs=logging.CRITICAL,
+            scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.CRITICAL,
         )  # fmt: skip
     try:
         with distributed.Client(cluster) as client:

@@ -373,6 +373,32 @@ def test_a_broken_pipe_on_workers_ends_quietly(tmp_path):
     assert done.returncode == 0
 
 
+def test_local_workers_say_nothing_while_another_cluster_holds_dasks_port(tmp_path):
+    """Another Dask on the machine holds port 8787 (its dashboard): the local cluster's scheduler,
+    which serves its health pages whatever the dashboard, warned on stderr that the port was
+    taken (in the middle of a run's output, and so in a script's error log)."""
+    import socket
+
+    holder = socket.socket()
+    holder.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        holder.bind(("", 8787))
+        holder.listen()
+    except OSError:  # another cluster holds it already: the case in point
+        pass
+    path = tmp_path / "many.yaml"
+    path.write_text(profile_cases(20, bad=99))
+    runout_command = str(Path(sys.executable).with_name("runout"))
+    with holder:
+        done = subprocess.run(
+            [runout_command, "simulate", str(path), "--format", "csv", "--workers", "2"],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+    assert done.returncode == 0
+    assert done.stderr == ""
+    assert done.stdout.count("\n") == 21
+
+
 def test_more_workers_than_cores_are_as_many_as_the_cores_with_a_note(monkeypatch):
     """``--workers 500`` on two cores started 500 processes, silently, for over 30 s."""
     monkeypatch.setattr("runout.cli.workers._cores", lambda: 2)

@@ -430,6 +430,24 @@ def test_heights_rounded_to_a_millimetre_on_planes_are_read_as_planes():
     assert ground.smoothing_rms <= 0.001
 
 
+def test_heights_to_six_decimals_on_planes_are_the_planes_of_the_sparse_survey():
+    """35°, 20°, 5° and level planes sampled every 2 m, heights to 1e-6 m: their rounding was taken
+    for exact heights, 116 of its ulp-sized turns kept as corners, and the block stopped 2.2 mm
+    short of the survey of the four planes (a new user's case). To their rounding they are those
+    planes, and the block stops where the sparse survey's does."""
+    corners = np.array([[0.0, 0.0], [200.0, 0.0], [400.0, 0.0], [600.0, 0.0], [1050.0, 0.0]])
+    for plane, degrees in enumerate((35.0, 20.0, 5.0, 0.0)):
+        corners[plane + 1, 1] = corners[plane, 1] - (corners[plane + 1, 0] - corners[plane, 0]) * math.tan(
+            math.radians(degrees)
+        )
+    corners[:, 1] -= corners[-1, 1]
+    x = np.arange(0.0, 1050.0 + 1.0, 2.0)
+    dense = profile_case(np.column_stack((x, np.round(np.interp(x, *corners.T), 6))), friction={"mu": 0.3})
+    sparse = profile_case(corners, friction={"mu": 0.3})
+    assert_allclose(dense.problem.track.ground.x, corners[:, 0])
+    assert runout.simulate(dense).stop[0] == pytest.approx(runout.simulate(sparse).stop[0], abs=1e-5)
+
+
 def test_a_far_step_downhill_does_not_move_the_foot():
     points = [[0, 300], [100, 200], [200, 150], [300, 130], [400, 130.3], [1000, 130.3], [1010, 128], [1500, 128]]
     case = profile_case(points, friction={"mu": 0.4})

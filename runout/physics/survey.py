@@ -299,13 +299,22 @@ def level_point(x, z, level, start: float) -> int | None:
     return None
 
 
+#: The finest decimal step [m] heights are looked for on (a survey's own 6 decimals, or a model's).
+FINEST_STEP_DIGITS = 9
+
+
 def height_step(z) -> float:
-    """The step [m] the heights are given to (1, 0.1, 0.01 or 0.001 m: a survey's rounding, a DEM's
-    whole metres), or 0 if they carry more digits."""
+    """The decimal step [m] the heights are given to (1 m for a DEM's whole metres, 0.1 m, …, down
+    to 10^−:data:`FINEST_STEP_DIGITS` m: a survey's rounding, or a CAD export's six decimals), the
+    coarsest that every height is a multiple of to the float's precision; 0 if they carry more
+    digits, or too many for a float to tell."""
     z = np.asarray(z, dtype=float)
-    for step in (1.0, 0.1, 0.01, 0.001):
+    for digits in range(FINEST_STEP_DIGITS + 1):
+        step = 10.0**-digits
         units = z / step
-        if np.all(np.abs(units - np.round(units)) <= 1e-9 * np.maximum(1.0, np.abs(units))):
+        if float(np.max(np.abs(units), initial=0.0)) > 1e12:  # beyond the float's 16 digits of a height
+            return 0.0
+        if np.all(np.abs(units - np.round(units)) <= 1e-12 * np.maximum(1.0, np.abs(units))):
             return step
     return 0.0
 
