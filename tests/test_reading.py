@@ -236,6 +236,17 @@ def test_a_survey_typed_toe_first_is_refused_with_the_hint():
     )
 
 
+def test_a_release_at_the_top_of_a_survey_typed_toe_first_is_refused_with_the_hint():
+    """Released at the last point of a survey typed from the valley up, where the mass is: beyond it
+    the ground is taken level, and it was a silent "no release" (a new user's case)."""
+    with pytest.raises(runout.CaseError) as error:
+        profile_case([[0, 0], [200, 0], [300, 100]], release={"x": 300.0}, friction={"mu": 0.3})
+    assert str(error.value) == (
+        "<dict>: release: the release, x = 300 m, is the survey's last point, the top of ground that rises in +x"
+        " to it, and x runs downhill along a profile: is the profile given uphill-first? Reverse it from the top down"
+    )
+
+
 def test_a_release_held_on_rising_ground_is_no_release():
     result = runout.simulate(profile_case([[0, 0], [100, 1], [200, 2]], friction={"mu": 0.5}))
     assert result.motion == "no release"
@@ -599,3 +610,44 @@ def test_a_slow_creep_back_down_a_counter_slope_stops_just_past_its_foot():
     assert result.reach[0] == pytest.approx(oracle["reach"]["x"], abs=1e-6)
     assert oracle["stop"]["x"] == pytest.approx(449.952, abs=1e-3)
     assert result.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    "points, mu",
+    [
+        ([[0, 60], [60, 0], [120, 0], [150, 30], [400, 40]], 0.1155),
+        ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.19351899682043447),
+        ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.13351),
+        ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.4433085573195126),
+        ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.43508002285837477),
+        ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.442895889303924),
+    ],
+)
+def test_a_block_turned_back_just_above_a_corner_makes_no_energy(points, mu):
+    """Turned back 0.45 m up a 45° counter-slope, the block reached the corner below at 27 m/s (from
+    0.45 m up: 2.8 m/s at most) and went on to climb higher than it first had: a step accepted
+    across the corner's kink by an error estimate that missed it (a new user's cases: stops 28 m,
+    12 m and 2 m short of the sharp-corner oracle, exit 0). The last three are Monte Carlo samples
+    that turn back 2 mm past the foot of a counter-slope: a step from the foot onto the level ran
+    4.7 cm where the block runs 0.17 mm, and two slid back over the foot and stopped on the slope
+    in one step (they slid back twice)."""
+    oracle = planes_oracle.run(points, mu, release_x=0.0)
+    result = runout.simulate(profile_case(points, release={"x": 0.0}, friction={"mu": mu}))
+    assert result.reversals == oracle["reversals"]
+    assert result.reach[0] == pytest.approx(oracle["reach"]["x"], abs=1e-6)
+    assert result.stop[0] == pytest.approx(oracle["stop"]["x"], abs=1e-6)
+
+
+def test_dense_rounded_planes_asked_for_as_planes_are_taken_to_their_rounding():
+    """The chute's planes every 0.5 m to 1 cm with `reading: polyline`: planes through every point made
+    each rounding kink a corner, and the block hopped from kink to kink (a new user's cliff, bench
+    and fan: 89 flights, 40 % too far, exit 0). Read to their rounding they are the chute's planes."""
+    x, z = dense(CHUTE, spacing=0.5)
+    case = profile_case(np.column_stack((x, np.round(z, 2))), reading="polyline", release=CHUTE["release"],
+                        friction=CHUTE["friction"])  # fmt: skip
+    result = runout.simulate(case)
+    assert result.stop[0] == pytest.approx(run_survey(CHUTE)["stop"]["x"], abs=0.05)
+    (flight,) = [flight for flight in result.flights if flight["landing"]["v_normal"] > 0.5]  # off the lip only
+    assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=0.5)
+    every_point = profile_case(np.column_stack((x, np.round(z, 2))), reading="polyline", smoothing=0.0)
+    assert every_point.problem.track.ground.x.size == x.size

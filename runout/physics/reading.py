@@ -75,6 +75,8 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     if reading is None and smoothing is not None:
         reading = "polyline" if smoothing == 0.0 else "smooth"
     if reading == "polyline":
+        if smoothing is None and not sparse:  # dense points asked as planes: taken to their rounding
+            return to_their_rounding(x, z)
         return planes(x, z, smoothing or 0.0)
     if reading == "smooth":
         if smoothing is None:  # a sparse survey's spread is its corners, not noise
@@ -86,13 +88,20 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     if not is_noisy(x, z, noise):
         if not is_exact_plane_wise(x, z):
             return checked(without_ringing(x, z, noise), band)
-        kept = straightened(x, z, height_step(z))  # dense planes to their rounding: its turns make no corners
-        return PolylineGround(x[kept], z[kept], survey=(x, z))
+        return to_their_rounding(x, z)
     if x.size <= MOST_FITTED:
         fitted = planes(x, z, noise, checked=False)
         if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(x, z, fitted.x, fitted.z, noise):
             return fitted
     return checked(SplineGround(x, z, noise), band)
+
+
+def to_their_rounding(x, z) -> PolylineGround:
+    """Dense points as the planes they show to their heights' rounding (:func:`.survey.straightened`):
+    the rounding's turns make no corners (through every point of planes sampled every 0.5 m to 1 cm,
+    a block hopped from kink to kink, 89 times, and ran 40 % too far)."""
+    kept = straightened(x, z, height_step(z))
+    return PolylineGround(x[kept], z[kept], survey=(x, z))
 
 
 def without_ringing(x, z, smoothing: float) -> SplineGround:

@@ -20,6 +20,7 @@ be non-finite (``N / (W cos β)`` on a vertical): they only lose the peak there.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -101,6 +102,22 @@ class _Record:
                 self.trajectories[lane].append(time, y, yp, q)
 
 
+#: A lane slowing down steps at most this many times its time to stop at its deceleration.
+STOP_STEPS = 1.5
+
+
+def _until_turning_back(yp, ypp) -> np.ndarray:
+    """Per lane, the longest step after which a lane slowing down at ``ypp`` from ``yp`` is still
+    ahead of where it started: :data:`STOP_STEPS` × its time to stop, ``yp/|ypp|`` (a phase goes one
+    way: past its stop the motion's continuation turns back, at twice that time behind its start,
+    and over a corner just passed, whose kink an extrapolated step's error estimate can miss: a
+    block 0.17 mm from a stop stepped 0.34 s onto a slope behind it and ran 4.7 cm on, faster);
+    unbounded for a lane that does not slow down."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        until = np.where(yp * ypp < 0.0, -STOP_STEPS * yp / ypp, np.inf)
+    return until.min(axis=0)
+
+
 def _finite(array) -> np.ndarray:
     """Per lane (the last axis): every entry finite."""
     return np.isfinite(array).reshape(-1, array.shape[-1]).all(axis=0)
@@ -168,7 +185,8 @@ class CurvatureSolver:
         values, rates = monitor_values_and_rates(observe, y0, yp0, ypp)
         zeros = np.zeros(count)
         q = np.zeros(y0.shape)
-        state = LaneState(lanes, zeros, y0, yp0, ypp, q, d, np.full(count, self.settings.initial_step), rates)
+        first = np.minimum(self.settings.initial_step, _until_turning_back(yp0, ypp))
+        state = LaneState(lanes, zeros, y0, yp0, ypp, q, d, first, rates)
         peaks = Peaks(self.system.monitors, np.full(values.shape, -np.inf), np.zeros(values.shape))
         peaks.offer(lanes, values, zeros)
         trajectories = None
@@ -198,9 +216,14 @@ class CurvatureSolver:
         best, error, ok = extrapolated_step(rhs, *state.start, state.step)
         run.steps[state.lanes] += 1
         ratio = error / self.settings.tolerance
-        accept = ok & (ratio <= 1.0)
+        # a lane speeding up at the step's start and stopped by its end met other ground inside it
+        # (a corner onto ground that stops it, whose kink the error estimate can miss: a block that
+        # slid back down a counter-slope over its foot stopped on the slope, and slid back again)
+        way = np.where(state.yp != 0.0, np.sign(state.yp), np.sign(state.ypp))  # of the motion at the start
+        stopped_inside = np.any(way * state.ypp > 0.0, axis=0) & np.any(way * best[1] < 0.0, axis=0)
+        accept = ok & (ratio <= 1.0) & ~stopped_inside
         factor = np.clip(0.9 * np.maximum(ratio, 1e-12) ** (-1.0 / ORDER), 0.2, 4.0)
-        next_step = np.where(ok, state.step * factor, 0.25 * state.step)
+        next_step = np.where(ok & ~stopped_inside, state.step * factor, 0.25 * state.step)
         ypp_new, d_new = rhs(best[0], best[1])
         values = [event.signed(event.orientation(state), state.lanes, best[0], best[1], ypp_new) for event in events]
         crossed = np.array([value >= 0.0 for value, _ in values]).reshape(len(events), -1) & accept
@@ -234,6 +257,7 @@ class CurvatureSolver:
                 run.turns.append(Segment(state.take(turned), state.step[turned], best[..., turned]))
             run.peaks.offer(state.lanes[moving], values[:, moving], tau_new[moving])
             run.append_nodes(state.lanes[moving], tau_new[moving], best[..., moving])
+            next_step = np.where(moving, np.minimum(next_step, _until_turning_back(best[1], ypp_new)), next_step)
             state = LaneState(
                 state.lanes,
                 np.where(moving, tau_new, state.tau),
@@ -256,8 +280,12 @@ class CurvatureSolver:
         system, events, run = self.system, self.events, self._record
         first, root, at_event, error = earliest(system, events, crossing, crossed)
         # where two events are crossed in one step, the one located first may be located on an
-        # extrapolation across the other's kink (a corner): not trusted, the lane steps again, shorter
-        untrusted = (error > self.settings.tolerance) & (crossed.sum(axis=0) >= 2)
+        # extrapolation across the other's kink (a corner): not trusted, the lane steps again, shorter;
+        # so is one event located on an extrapolation off by more than √tol, where the crossing step
+        # was accepted across a corner's kink by an error estimate that missed it (a block that
+        # turned back 0.45 m above a corner reached it at 27 m/s, not 2.8: energy made)
+        suspect = (crossed.sum(axis=0) >= 2) | (error > math.sqrt(self.settings.tolerance))
+        untrusted = (error > self.settings.tolerance) & suspect
         if untrusted.any():
             again = replace(crossing.start.take(untrusted), step=0.5 * root[untrusted])
             if untrusted.all():
@@ -296,7 +324,7 @@ class CurvatureSolver:
         # the state has jumped (a corner: another slope, another speed), and with it the time the
         # motion takes to change: the step starts again no longer than a start's (a step grown on a
         # slow creep passed a stop just past a corner, 1.4 m beyond it)
-        step = np.minimum(step[going], self.settings.initial_step)
+        step = np.minimum(np.minimum(step[going], self.settings.initial_step), _until_turning_back(after[1], ypp))
         return LaneState(start.lanes, tau, after[0], after[1], ypp, after[2], d, step, rates)
 
     def _conclude(self, start: LaneState, first, root, at_event) -> None:
