@@ -53,6 +53,40 @@ def test_sweeps_say_which_value_runs_past_the_survey():
     assert line.endswith("(friction.mu = 0.02)")
 
 
+SHORT_SURVEY = {"track": {"profile": {"points": [[0, 300], [100, 230], [200, 170], [300, 120], [400, 90],
+                                                [500, 80], [600, 78], [700, 77]]}},
+                "release": {"x": 0.0}, "friction": {"mu": 0.3}}  # fmt: skip
+
+
+def test_a_sweep_counts_its_values_past_the_survey_in_one_line(tmp_path):
+    case = tmp_path / "short.yaml"
+    case.write_text(yaml.safe_dump(SHORT_SURVEY))
+    result = invoke("sweep-mu", str(case), "--mu", "0.02,0.01,0.05,0.6", "--format", "jsonl")
+    assert result.exit_code == 0
+    assert len(result.stdout.splitlines()) == 4
+    assert result.stderr == (
+        f"warning: {case}: document 1: 3 of 4 values stop beyond the end of the survey (x = 700 m; up to 21.4 km"
+        " beyond), on the level ground taken to go on there (ran_past_profile): the survey says nothing of that"
+        " ground (µ from 0.01 to 0.05)\n"
+    )
+    result = invoke("sweep", str(case), "--param", "friction.mu", "--min", "0.01", "--max", "0.6", "--steps", "60")
+    assert result.exit_code == 0
+    (line,) = result.stderr.splitlines()
+    assert " 28 of 60 values stop beyond the end of the survey " in line
+    assert line.endswith("(friction.mu from 0.01 to 0.28)")
+
+
+def test_a_sweep_counts_its_values_with_an_infinite_peak_amplification_in_one_line(tmp_path):
+    case = tmp_path / "vertical.yaml"
+    case.write_text("track: {spiral: {a: 200, k: 0.3}}\nrelease: {slope_deg: 90, v0: 5}\nfriction: {mu: 0.3}\n")
+    result = invoke("sweep", str(case), "--param", "release.v0", "--values", "1,2,3", "--format", "jsonl")
+    assert result.exit_code == 0
+    assert result.stderr == (
+        f"note: {case}: document 1: N/(W cos β) max is ∞ (null in JSON) at 3 of 3 values: the block presses on the"
+        " ground where it is vertical (cos β = 0); the peak N/W is 1.72 to 1.721 (release.v0 from 1 to 3)\n"
+    )
+
+
 def test_a_study_counts_its_samples_past_the_survey(tmp_path):
     case = tmp_path / "uncertain.yaml"
     document = {"track": {"profile": {"csv": SURVEY}}, "release": {"x": 50.0}, "friction": {"mu": 0.3},

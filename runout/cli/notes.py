@@ -29,32 +29,90 @@ def _length(metres: float) -> str:
     return f"{metres / 1000.0:.3g} km" if metres >= 1000.0 else f"{metres:.3g} m"
 
 
-def notes(result) -> list[str]:
-    """The lines to say beside ``result``'s record (``warning: …`` or ``note: …``, without where)."""
-    lines = []
+def _kinds(result) -> dict[tuple, float | None]:
+    """Each note of ``result`` by its kind (what the line says whatever the run), with the number
+    that changes from run to run (None if none): a sweep says each kind once, for all its runs."""
     if result.case.model == "flow":
-        return [f"warning: {note}" for note in result.case.warnings]
+        return {("warning", note): None for note in result.case.warnings}
+    kinds = {}
     beyond = _beyond_survey(result)
     if beyond is not None:
         distance, end = beyond
-        lines.append(
-            f"warning: the block stops {_length(distance)} beyond the end of the survey (x = {end:g} m), on the"
+        kinds[("beyond", end)] = distance
+    if result.peak_amplification == math.inf:
+        kinds[("vertical",)] = result.peak_N_over_W
+    return kinds
+
+
+def _line(kind: tuple, number: float | None) -> str:
+    """The line of one run's note of ``kind`` (``warning: …`` or ``note: …``, without where)."""
+    if kind[0] == "beyond":
+        return (
+            f"warning: the block stops {_length(number)} beyond the end of the survey (x = {kind[1]:g} m), on the"
             " level ground taken to go on there (ran_past_profile): the survey says nothing of that ground"
         )
-    if result.peak_amplification == math.inf:
-        lines.append(
+    if kind[0] == "vertical":
+        return (
             "note: N/(W cos β) max is ∞ (null in JSON): the block presses on the ground where it is vertical"
-            f" (cos β = 0); the peak N/W is {result.peak_N_over_W:.4g}"
+            f" (cos β = 0); the peak N/W is {number:.4g}"
         )
-    return lines
+    return f"warning: {kind[1]}"
 
 
-def say_notes(result, context: str = "") -> None:
-    """:func:`notes` on standard error, each with where the case is and ``context`` (a swept value)."""
-    context = f" ({context})" if context else ""
-    for line in notes(result):
-        kind, text = line.split(": ", 1)
-        say(f"{kind}: {where(result.case)}: {text}{context}")
+def _counted_line(kind: tuple, numbers: list, total: int, span: str) -> str:
+    """The line of the note of ``kind`` that several of the ``total`` runs of a sweep have, in the
+    words of :func:`_line`: how many (``numbers``: theirs, as :func:`_kinds` gives them), and the
+    ``span`` of their swept values."""
+    count = f"{len(numbers)} of {total} values"
+    if kind[0] == "beyond":
+        return (
+            f"warning: {count} stop beyond the end of the survey (x = {kind[1]:g} m; up to {_length(max(numbers))}"
+            " beyond), on the level ground taken to go on there (ran_past_profile): the survey says nothing of that"
+            f" ground ({span})"
+        )
+    if kind[0] == "vertical":
+        return (
+            f"note: N/(W cos β) max is ∞ (null in JSON) at {count}: the block presses on the ground where it is"
+            f" vertical (cos β = 0); the peak N/W is {min(numbers):.4g} to {max(numbers):.4g} ({span})"
+        )
+    return f"warning: {kind[1]} ({count}, {span})"
+
+
+def _say_where(case, line: str) -> None:
+    """``line`` on standard error with where ``case`` is after its kind (``warning: FILE: document N: …``)."""
+    kind, text = line.split(": ", 1)
+    say(f"{kind}: {where(case)}: {text}")
+
+
+def say_notes(result) -> None:
+    """What ``result``'s record does not say, on standard error: a line a note, with where the case is."""
+    for kind, number in _kinds(result).items():
+        _say_where(result.case, _line(kind, number))
+
+
+class SweepNotes:
+    """The notes of the runs of a sweep of one case, each kind said once when the sweep is done: with
+    the swept value where one run has it, else with how many do and the range of their values (a
+    sweep of 1,500 values of µ on a short survey said the same warning some 700 times)."""
+
+    def __init__(self, case, name: str, total: int):
+        self.case, self.name, self.total = case, name, total
+        self.found: dict[tuple, list[tuple[float, float | None]]] = {}  # kind → (value, number) of each run
+
+    def add(self, value: float, result) -> None:
+        """The notes of ``result``, the run at the swept ``value``."""
+        for kind, number in _kinds(result).items():
+            self.found.setdefault(kind, []).append((float(value), number))
+
+    def say(self) -> None:
+        """One line a kind of note on standard error, in the order the kinds were first found."""
+        for kind, runs in self.found.items():
+            values, numbers = zip(*runs)
+            if len(runs) == 1:
+                _say_where(self.case, f"{_line(kind, numbers[0])} ({self.name} = {values[0]:g})")
+            else:
+                span = f"{self.name} from {min(values):g} to {max(values):g}"
+                _say_where(self.case, _counted_line(kind, list(numbers), self.total, span))
 
 
 def say_study_notes(study) -> None:

@@ -13,7 +13,7 @@ from ..cases import CaseError
 from ..results import template
 from .files import check_plot_path, plot_option, save_plots
 from .inputs import Errors, valid_cases
-from .notes import say_notes
+from .notes import SweepNotes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 from .sweep import even, numbers
@@ -110,10 +110,10 @@ def _reason(error: CaseError | SimulationError) -> str:
     return f"{error.key}: {error.message}" if error.key else error.message
 
 
-def _rows(item, param, values, method, tol, debug, errors, advance, client=None):
+def _rows(item, param, values, method, tol, debug, errors, noted, advance, client=None):
     """The row of each value, in order; a value the case cannot take, or the engine cannot
-    compute, is a row that says so and one error line naming the value. A key no value
-    would do is a usage error."""
+    compute, is a row that says so and one error line naming the value; the notes of the
+    others go to ``noted`` (:class:`SweepNotes`). A key no value would do is a usage error."""
     try:
         outcomes = library_sweep(item, param, values, method, tol, "return", progress=advance, client=client)
     except UnknownKey as error:
@@ -126,7 +126,7 @@ def _rows(item, param, values, method, tol, debug, errors, advance, client=None)
             flow = item.model == "flow"
             yield error_row(param, value, item.name, "lagrangian" if flow else method, _reason(outcome), flow)
         else:
-            say_notes(outcome, f"{param} = {value:g}")
+            noted.add(value, outcome)
             yield sweep_row(param, value, outcome)
 
 
@@ -160,10 +160,12 @@ def sweep(options, case, param, values, low, high, steps, output_format, wide, m
     errors, figures = Errors(), []
     for item in valid_cases([case], errors.report, flows=True):
         rows, runner = [], client()  # the workers started before the bar's thread
+        noted = SweepNotes(item, param, len(values))
         with progress(f"sweeping {item.name}", total=len(values)) as advance:
-            for row in _rows(item, param, values, method, tol, options["debug"], errors, advance, runner):
+            for row in _rows(item, param, values, method, tol, options["debug"], errors, noted, advance, runner):
                 rows.append(row)
                 writer.write(row)
+        noted.say()
         if plot_path and item.model == "flow":
             errors.report(f"{item.source}: --plot: the sweep's figure is not yet for model: flow (its table is)")
         elif plot_path:

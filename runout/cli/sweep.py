@@ -12,7 +12,7 @@ from ..api import sweep_mu as sweep_mu_runs
 from ..results import template
 from .files import check_plot_path, plot_option, save_numbered_plots
 from .inputs import Errors, numbered_cases
-from .notes import say_notes
+from .notes import SweepNotes
 from .output import Column, Writer, output_options, print_table, progress, resolve_format, wide_option
 from .simulate import method_options
 from .workers import worker_options
@@ -152,16 +152,18 @@ def sweep_mu(options, case, output_format, wide, method, tol, plot_path, client,
 
 
 def _sweep(case, values, angles, method: str, tol: float, failures: str, errors, client=None) -> list[dict]:
-    """The rows of one case, one per friction value; a value that fails is reported with it."""
-    rows = []
+    """The rows of one case, one per friction value; a value that fails is reported with it, and
+    the notes of the runs are said once a kind when the sweep is done (:class:`SweepNotes`)."""
+    rows, noted = [], SweepNotes(case, "µ", len(values))
     with progress(f"sweeping {case.name}", total=len(values)) as advance:
         results = sweep_mu_runs(case, values, method, tol, failures, progress=advance, client=client)
         for index, result in enumerate(results):
             if isinstance(result, SimulationError):
                 errors.report(result, f"µ = {values[index]:g}")
                 continue
-            say_notes(result, f"µ = {values[index]:g}")
+            noted.add(values[index], result)
             rows.append(result.sweep_values())
             if angles is not None:  # the angle as given, not atan(tan(φ)) to rounding
                 rows[-1]["phi_deg"] = float(angles[index])
+    noted.say()
     return rows
