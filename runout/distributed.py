@@ -67,7 +67,10 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT):
     if scheme == "tcp":
         _refuse_if_refused(address.strip(), location, timeout)
     try:
+        _refuse_if_silent(address.strip(), timeout)
         return distributed.Client(address.strip(), timeout=timeout)
+    except SchedulerUnreachable:
+        raise
     except (OSError, TimeoutError) as error:
         raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})") from None
     except Exception as error:  # something else answered (a web server: the dashboard's port, 8787)
@@ -90,6 +93,28 @@ def _refuse_if_refused(address: str, location: str, timeout: float) -> None:
         raise SchedulerUnreachable(f"no Dask scheduler answered at {address}: the connection was refused") from None
     except OSError:  # an unknown host, a timeout: the client says so, in its own time
         pass
+
+
+def _refuse_if_silent(address: str, timeout: float) -> None:
+    """:class:`SchedulerUnreachable` if what accepts a connection at ``address`` does not answer Dask's
+    handshake within ``timeout``: Dask's client waits for that answer without end (a listener that
+    says nothing held it for minutes). A scheduler answers in milliseconds; what else goes wrong
+    (nothing there, a web server's answer) is raised as Dask's connection raises it."""
+    import asyncio
+
+    from distributed.comm import connect as open_comm
+
+    async def handshake():
+        comm = await asyncio.wait_for(open_comm(address, timeout=timeout), timeout)
+        await comm.close()
+
+    try:
+        asyncio.run(handshake())
+    except asyncio.TimeoutError:
+        raise SchedulerUnreachable(
+            f"no Dask scheduler answered at {address} within {timeout:g} s: what accepted the connection"
+            " did not answer Dask's handshake"
+        ) from None
 
 
 @contextlib.contextmanager

@@ -233,6 +233,25 @@ def test_a_web_server_at_the_address_is_no_scheduler():
     assert result.stderr.startswith(f"Error: --dask: what answered at {address} is not a Dask scheduler")
 
 
+def test_a_listener_that_says_nothing_is_no_scheduler_within_the_timeout():
+    """Something accepts the connection and never answers: Dask's client waited for its handshake
+    for minutes. The command runs in a process of its own, so that the old wait cannot hang the tests."""
+    from runout.distributed import CONNECT_TIMEOUT
+
+    with socket.create_server(("127.0.0.1", 0)) as silent:  # listens, accepts (the kernel does), says nothing
+        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+        command = [str(Path(sys.executable).with_name("runout")), "simulate", SPIRAL, "--dask", address]
+        start = time.perf_counter()
+        try:
+            done = subprocess.run(command, capture_output=True, text=True, timeout=CONNECT_TIMEOUT + 25)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"--dask {address}: no answer after {CONNECT_TIMEOUT + 25:g} s")
+        elapsed = time.perf_counter() - start
+    assert done.returncode == 2
+    assert done.stderr.startswith(f"Error: --dask: no Dask scheduler answered at {address} within 5 s")
+    assert elapsed < CONNECT_TIMEOUT + 5  # the timeout, the command's start and a margin for a busy machine
+
+
 def test_workers_and_dask_together_are_refused():
     result = invoke("simulate", SPIRAL, "--workers", 2, "--dask", "tcp://x:1")
     assert result.exit_code == 2 and "give --workers or --dask, not both" in result.stderr
