@@ -54,7 +54,8 @@ def require_dask():
 
 
 def connect(address: str, timeout: float = CONNECT_TIMEOUT):
-    """A :class:`distributed.Client` of the scheduler at ``address`` (``tcp://host:port``, or ``host:port``)."""
+    """A :class:`distributed.Client` of the scheduler at ``address`` (``tcp://host:port``, or ``host:port``);
+    :class:`SchedulerUnreachable`, naming the address, within about ``timeout`` [s] where none answers."""
     distributed = require_dask()
     from distributed.comm import parse_address
     from distributed.comm.registry import backends
@@ -99,7 +100,8 @@ def _refuse_if_silent(address: str, timeout: float) -> None:
     """:class:`SchedulerUnreachable` if what accepts a connection at ``address`` does not answer Dask's
     handshake within ``timeout``: Dask's client waits for that answer without end (a listener that
     says nothing held it for minutes). A scheduler answers in milliseconds; what else goes wrong
-    (nothing there, a web server's answer) is raised as Dask's connection raises it."""
+    (nothing there, a web server's answer) is raised as Dask's connection raises it, unless the
+    deadline comes first (an unknown host's retries end with it): either way no scheduler answered."""
     import asyncio
 
     from distributed.comm import connect as open_comm
@@ -111,10 +113,7 @@ def _refuse_if_silent(address: str, timeout: float) -> None:
     try:
         asyncio.run(handshake())
     except asyncio.TimeoutError:
-        raise SchedulerUnreachable(
-            f"no Dask scheduler answered at {address} within {timeout:g} s: what accepted the connection"
-            " did not answer Dask's handshake"
-        ) from None
+        raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s") from None
 
 
 @contextlib.contextmanager
