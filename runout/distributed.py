@@ -54,7 +54,8 @@ def require_dask():
 
 
 def connect(address: str, timeout: float = CONNECT_TIMEOUT):
-    """A :class:`distributed.Client` of the scheduler at ``address`` (``tcp://host:port``, or ``host:port``)."""
+    """A :class:`distributed.Client` of the scheduler at ``address`` (``tcp://host:port``, or ``host:port``);
+    :class:`SchedulerUnreachable`, naming the address, within about ``timeout`` [s] where none answers."""
     distributed = require_dask()
     from distributed.comm import parse_address
     from distributed.comm.registry import backends
@@ -67,7 +68,10 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT):
     if scheme == "tcp":
         _refuse_if_refused(address.strip(), location, timeout)
     try:
+        _refuse_if_silent(address.strip(), timeout)
         return distributed.Client(address.strip(), timeout=timeout)
+    except SchedulerUnreachable:
+        raise
     except (OSError, TimeoutError) as error:
         raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})") from None
     except Exception as error:  # something else answered (a web server: the dashboard's port, 8787)
@@ -90,6 +94,26 @@ def _refuse_if_refused(address: str, location: str, timeout: float) -> None:
         raise SchedulerUnreachable(f"no Dask scheduler answered at {address}: the connection was refused") from None
     except OSError:  # an unknown host, a timeout: the client says so, in its own time
         pass
+
+
+def _refuse_if_silent(address: str, timeout: float) -> None:
+    """:class:`SchedulerUnreachable` if what accepts a connection at ``address`` does not answer Dask's
+    handshake within ``timeout``: Dask's client waits for that answer without end (a listener that
+    says nothing held it for minutes). A scheduler answers in milliseconds; what else goes wrong
+    (nothing there, a web server's answer) is raised as Dask's connection raises it, unless the
+    deadline comes first (an unknown host's retries end with it): either way no scheduler answered."""
+    import asyncio
+
+    from distributed.comm import connect as open_comm
+
+    async def handshake():
+        comm = await asyncio.wait_for(open_comm(address, timeout=timeout), timeout)
+        await comm.close()
+
+    try:
+        asyncio.run(handshake())
+    except asyncio.TimeoutError:
+        raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s") from None
 
 
 @contextlib.contextmanager
