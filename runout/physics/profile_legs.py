@@ -276,7 +276,7 @@ def _window(ground, lanes, s0, d, curved):
 def _lane_terms(table, d, mu, curved):
     """The lanes' exponents ``e``, friction signs ``f`` and weights of the tables' rows (:mod:`.profile_tables`)."""
     e, f = d * mu * curved, d * mu
-    return e, f, table.weights(table.coefficients(e, table.terms(e)), f)
+    return e, f, table.weights(table.coefficients(e), f)
 
 
 def _plane_legs(table, s0, v0, d, mu, g, curved, end):

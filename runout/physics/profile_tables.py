@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from functools import cache, cached_property, lru_cache
 
 import numpy as np
+from scipy.optimize import brentq
 from scipy.special import ive
 
 #: Most Chebyshev terms kept in the tables (|z| up to about 10: µ h ≤ 5).
@@ -46,17 +47,72 @@ BLOCK_NODES = 6
 SAMPLES = TERMS
 #: OpenBLAS multiplies on one thread below this many multiply-adds (its GEMM_MULTITHREAD_THRESHOLD × 65536).
 ONE_THREAD = 4 * 65536
+#: A lane's sums over its terms add the tables' values (``P_k`` and ``Q_k`` of each term, side by
+#: side) this many at a time, block after block: OpenBLAS's dgemm kernel (Haswell's, here) takes 8 at a
+#: time and sums the rest of a partial 8 in another order. With a batch's count of terms a multiple
+#: of half of it, the zeros after a lane's own terms (up to the count its batch's other lanes need)
+#: are whole blocks that add nothing: a lane's sums are the same whatever its batch.
+VALUE_BLOCK = 8
+#: The count of a batch's terms is a multiple of this (its values fill whole blocks).
+TERM_BLOCK = VALUE_BLOCK // 2
+#: A product's rows go to OpenBLAS in blocks of a multiple of this many rows, the last filled with
+#: zero rows: its kernels take 4 rows at a time (16 with AVX-512) and sum a partial tile's in another
+#: order (a single row is even another routine, a matrix-vector product).
+ROW_TILE = 16
+#: ... and its columns in a multiple of this many (the kernel takes 8 at a time), zero columns after the table's.
+COLUMN_TILE = 8
+
+
+def _rounded_up(count: int, multiple: int) -> int:
+    return -(-count // multiple) * multiple
 
 
 def by_lanes(lanes, table) -> np.ndarray:
-    """The product ``lanes @ table`` (a row per lane) in blocks of rows small enough for OpenBLAS to
-    multiply on one thread: on a busy machine its threads wait for each other (a product of 1000
-    lanes took ten times longer on two)."""
-    product = np.empty((lanes.shape[0], table.shape[1]))
-    rows = max(1, ONE_THREAD // table.size)
-    for first in range(0, lanes.shape[0], rows):
-        np.matmul(lanes[first : first + rows], table, out=product[first : first + rows])
-    return product
+    """The product ``lanes @ table`` (a row per lane) in blocks small enough for OpenBLAS to multiply
+    on one thread (on a busy machine its threads wait for each other: a product of 1000 lanes took
+    ten times longer on two), each row the same whatever the other rows: the blocks are whole tiles
+    (:data:`ROW_TILE`, :data:`COLUMN_TILE`), and their size is set by the most values a lane can
+    have, not by the batch's count of terms. ``lanes`` has a multiple of :data:`VALUE_BLOCK` columns."""
+    count, columns = lanes.shape[0], table.shape[1]
+    width = _rounded_up(columns, COLUMN_TILE)
+    chunk = min(width, max(COLUMN_TILE, ONE_THREAD // (2 * TERMS * ROW_TILE) // COLUMN_TILE * COLUMN_TILE))
+    rows = max(ROW_TILE, ONE_THREAD // (2 * TERMS * chunk) // ROW_TILE * ROW_TILE)
+    padded = np.zeros((_rounded_up(count, rows), lanes.shape[1]))
+    padded[:count] = lanes
+    table = np.pad(table, ((0, 0), (0, width - columns)))
+    product = np.empty((padded.shape[0], width))
+    for first in range(0, padded.shape[0], rows):
+        for left in range(0, width, chunk):
+            product[first : first + rows, left : left + chunk] = padded[first : first + rows] @ table[:, left : left + chunk]
+    return product[:count, :columns]
+
+
+def over_terms(products) -> np.ndarray:
+    """The sum of ``products`` over their last axis (a lane's values of the tables times its weights,
+    a multiple of :data:`VALUE_BLOCK`): block by block in order, each block's sum of a fixed length,
+    so that zeros after a lane's own terms change nothing (a sum over the whole axis at once, as
+    ``einsum`` or a matrix-vector product does, has an order set by its length)."""
+    blocks = np.add.reduce(products.reshape(*products.shape[:-1], -1, VALUE_BLOCK), axis=-1)
+    total = blocks[..., 0]
+    for block in range(1, blocks.shape[-1]):
+        total = total + blocks[..., block]
+    return total
+
+
+def interleaved(P, Q, terms: int) -> np.ndarray:
+    """The first ``terms`` rows of ``P`` and ``Q`` interleaved, ``P_0, Q_0, P_1, …``: (2 terms, columns),
+    so that a lane's zero weights past its own terms all come last."""
+    return np.stack((P[:terms], Q[:terms]), axis=1).reshape(2 * terms, -1)
+
+
+@cache
+def _enough_terms_below() -> np.ndarray:
+    """``z_k`` for ``k = 1 … TERMS − 1``: ``k`` terms suffice below it (``I_k(z) / I_0(z) < TRUNCATION``;
+    the ratio rises with ``z``), so that a lane's count of terms is one look-up."""
+    def excess(z, k):
+        return ive(k, z) / ive(0, z) - TRUNCATION
+
+    return np.array([brentq(excess, 1e-300, 1e3, args=(k,), xtol=1e-300) for k in range(1, TERMS)])
 
 
 @cache
@@ -124,64 +180,65 @@ class GroundTable:
 
     # --- the lanes' coefficients ------------------------------------------------------------
 
-    def terms(self, e) -> int:
-        """Terms needed for the exponent coefficients ``e`` (all lanes)."""
-        z = 2.0 * float(np.max(np.abs(e), initial=0.0)) * self.half
-        if z == 0.0:
-            return 1
-        k = np.arange(TERMS)
-        ratio = ive(k, z) / ive(0, z)
-        small = np.flatnonzero(ratio < TRUNCATION)
-        if not small.size:
+    def term_counts(self, e) -> np.ndarray:
+        """Terms each lane needs for its exponent coefficient ``e``, from its own ``e`` alone."""
+        z = 2.0 * np.abs(e) * self.half
+        counts = 1 + np.searchsorted(_enough_terms_below(), z, side="right")
+        if np.any(counts >= TERMS):
             raise ValueError(
                 f"--method exact: the friction coefficient is too large for the first integral's expansion on"
-                f" this ground (2µh = {z:.3g}): use the integrator"
+                f" this ground (2µh = {float(np.max(z)):.3g}): use the integrator"
             )
-        return int(small[0])
+        return counts
 
-    def coefficients(self, e, terms: int) -> np.ndarray:
-        """``c_k(e)`` of each lane, (terms, lanes): the Chebyshev series of ``e^{−2eβ}`` (the module
+    def coefficients(self, e) -> np.ndarray:
+        """``c_k(e)`` of each lane, (lanes, terms): the Chebyshev series of ``e^{−2eβ}`` (the module
         docstring's Bessel functions) by the discrete cosine transform of its values at ``SAMPLES``
         Chebyshev points, to about 1e-15 of ``c₀`` (the aliased terms are below the truncation);
-        ``(1, 0, …)`` without the curvature term."""
-        points, transform = _chebyshev_transform()
+        ``(1, 0, …)`` without the curvature term. A lane's terms past its own count are 0, and the
+        batch's count is the most any lane needs, rounded up to a multiple of :data:`TERM_BLOCK`."""
         e = np.asarray(e, dtype=float)
+        counts = self.term_counts(e)
+        terms = _rounded_up(int(np.max(counts, initial=1)), TERM_BLOCK)
+        points, transform = _chebyshev_transform()
         values = np.exp(-2.0 * e[:, None] * (self.centre + self.half * points))
-        c = by_lanes(values, transform[:terms].T).T
-        c[:, e == 0.0] = np.eye(terms, 1)
+        c = by_lanes(values, transform[:terms].T)
+        c[np.arange(terms) >= counts[:, None]] = 0.0
+        c[e == 0.0] = np.eye(1, terms)
         return c
 
     @staticmethod
     def weights(c, f) -> np.ndarray:
-        """Each lane's weights of the tables' rows, ``(c_k, −f c_k)`` side by side: (lanes, 2 terms)."""
-        return np.concatenate((c.T, -f[:, None] * c.T), axis=1)
+        """Each lane's weights of the tables' rows (:func:`interleaved`), ``c_k`` and ``−f c_k`` of each
+        term side by side: (lanes, 2 terms)."""
+        return np.stack((c, -f[:, None] * c), axis=-1).reshape(c.shape[0], -1)
 
     # --- J ------------------------------------------------------------------------------------
 
     def rows(self, terms: int) -> np.ndarray:
-        """``P`` and ``Q`` node by node, their first ``terms`` side by side, (nodes, 2 terms): a lane's
-        look-up is one contiguous row, ``J`` its dot product with the lane's :meth:`weights`."""
+        """``P`` and ``Q`` node by node, their first ``terms`` :func:`interleaved`, (nodes, 2 terms): a
+        lane's look-up is one contiguous row, ``J`` its dot product with the lane's :meth:`weights`."""
         if terms not in self.by_terms:
-            self.by_terms[terms] = np.ascontiguousarray(np.concatenate((self.P[:terms], self.Q[:terms])).T)
+            self.by_terms[terms] = np.ascontiguousarray(interleaved(self.P, self.Q, terms).T)
         return self.by_terms[terms]
 
     def at_nodes(self, weights, index):
         """``J`` of each lane at node ``index`` (per lane: (lanes,) or (lanes, m))."""
         rows = self.rows(weights.shape[1] // 2)[np.asarray(index)]
-        if rows.ndim == 2:
-            return np.einsum("lk,lk->l", weights, rows)
-        return np.matmul(rows, weights[:, :, None])[..., 0]
+        lane_weights = weights if rows.ndim == 2 else weights[:, None, :]
+        return over_terms(np.multiply(rows, lane_weights, out=rows))
 
     def at_piece_ends(self, weights, piece):
         """``J`` of each lane at both ends of its ``piece`` ((lanes,) or (lanes, m)): (…, 2)."""
         rows = self.rows(weights.shape[1] // 2)
         ends = np.lib.stride_tricks.sliding_window_view(rows, 2, axis=0).swapaxes(1, 2)  # (pieces, 2, 2 terms)
-        return np.einsum("lik,lk->li" if np.ndim(piece) == 1 else "lmik,lk->lmi", ends[piece], weights)
+        ends = ends[piece]
+        lane_weights = weights[:, None, :] if np.ndim(piece) == 1 else weights[:, None, None, :]
+        return over_terms(np.multiply(ends, lane_weights, out=ends))
 
     def on_grid(self, weights, P, Q):
         """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
-        terms = weights.shape[1] // 2
-        return by_lanes(weights, np.concatenate((P[:terms], Q[:terms])))
+        return by_lanes(weights, interleaved(P, Q, weights.shape[1] // 2))
 
     def integrand(self, e, f, slope):
         """``F = e^{−2eβ} (sin β − f cos β)``, broadcast."""
