@@ -551,6 +551,12 @@ def _root(function, left, right):
     return right
 
 
+def _in_order(values):
+    """Each row's sum, term after term: the same whatever zeros (the columns of other lanes of the
+    batch) come before or after a lane's own (a sum's pairwise order is set by the row's length)."""
+    return np.cumsum(values, axis=1)[:, -1]
+
+
 def _time_and_peaks(lanes: _Spline, s_event, stopped):
     """``∫ ds / v`` from the start to ``s_event`` and the peaks on the way (module docstring)."""
     table = lanes.table
@@ -601,7 +607,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         slope = table.fixed_slopes[columns]
         v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * slope)
         weights = np.where(mine, table.fixed_weights.ravel()[columns], 0.0)
-        total[inside] += np.sum(weights / np.sqrt(np.where(mine, v2, 1.0)), axis=1)
+        total[inside] += _in_order(weights / np.sqrt(np.where(mine, v2, 1.0)))
         centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures[columns] / part.g[:, None], 0.0)
         cos = np.cos(slope)
         positions = np.broadcast_to(table.fixed.ravel()[columns], mine.shape)
