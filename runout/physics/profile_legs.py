@@ -530,10 +530,15 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
 
 def _root(function, left, right):
     """The root of ``function`` (> 0 at ``left``, ≤ 0 at ``right``) lane by lane: the Illinois
-    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end."""
+    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end.
+    A lane's bracket stays as it is once narrow enough, whatever the other lanes still need (a
+    step more on a bracket of a few ulps can move its end by one)."""
     f_left, f_right = function(left), function(right)
     side = np.zeros(left.shape)
     for _ in range(ROOT_STEPS):
+        going = ~(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0))
+        if not going.any():
+            break
         with np.errstate(divide="ignore", invalid="ignore"):
             guess = right - f_right * (right - left) / (f_right - f_left)
         middle = 0.5 * (left + right)
@@ -544,10 +549,9 @@ def _root(function, left, right):
         # keep the bracket; halve the value at the end kept twice in a row (Illinois)
         f_right = np.where(positive, np.where(side > 0, 0.5 * f_right, f_right), value)
         f_left = np.where(positive, value, np.where(side < 0, 0.5 * f_left, f_left))
-        left, right = np.where(positive, guess, left), np.where(positive, right, guess)
+        left = np.where(going & positive, guess, left)
+        right = np.where(going & ~positive, guess, right)
         side = np.where(positive, 1.0, -1.0)
-        if np.all(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0)):
-            break
     return right
 
 
