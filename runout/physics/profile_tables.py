@@ -82,8 +82,9 @@ def by_lanes(lanes, table) -> np.ndarray:
     table = np.pad(table, ((0, 0), (0, width - columns)))
     product = np.empty((padded.shape[0], width))
     for first in range(0, padded.shape[0], rows):
+        block = padded[first : first + rows]
         for left in range(0, width, chunk):
-            product[first : first + rows, left : left + chunk] = padded[first : first + rows] @ table[:, left : left + chunk]
+            product[first : first + rows, left : left + chunk] = block @ table[:, left : left + chunk]
     return product[:count, :columns]
 
 
@@ -109,6 +110,7 @@ def interleaved(P, Q, terms: int) -> np.ndarray:
 def _enough_terms_below() -> np.ndarray:
     """``z_k`` for ``k = 1 … TERMS − 1``: ``k`` terms suffice below it (``I_k(z) / I_0(z) < TRUNCATION``;
     the ratio rises with ``z``), so that a lane's count of terms is one look-up."""
+
     def excess(z, k):
         return ive(k, z) / ive(0, z) - TRUNCATION
 
