@@ -47,18 +47,18 @@ BLOCK_NODES = 6
 SAMPLES = TERMS
 #: OpenBLAS multiplies on one thread below this many multiply-adds (its GEMM_MULTITHREAD_THRESHOLD × 65536).
 ONE_THREAD = 4 * 65536
-#: A lane's sums over its terms add the tables' values (``P_k`` and ``Q_k`` of each term, side by
-#: side) this many at a time, block after block: OpenBLAS's dgemm kernel (Haswell's, here) takes 8 at a
-#: time and sums the rest of a partial 8 in another order. With a batch's count of terms a multiple
-#: of half of it, the zeros after a lane's own terms (up to the count its batch's other lanes need)
-#: are whole blocks that add nothing: a lane's sums are the same whatever its batch.
+#: A lane's sums over its terms take the tables' values (``P_k`` and ``Q_k`` of each term, side by
+#: side) in blocks of this many: OpenBLAS's dgemm kernel and numpy's einsum (AVX2, here) add a row's
+#: values 8 at a time, and the rest of a partial 8 in another order. With a batch's count of terms
+#: a multiple of half of it, the zeros after a lane's own terms (up to the count its batch's other
+#: lanes need) are whole blocks that add nothing: a lane's sums are the same whatever its batch.
 VALUE_BLOCK = 8
 #: The count of a batch's terms is a multiple of this (its values fill whole blocks).
 TERM_BLOCK = VALUE_BLOCK // 2
 #: A product's rows go to OpenBLAS in blocks of a multiple of this many rows, the last filled with
-#: zero rows: its kernels take 4 rows at a time (16 with AVX-512) and sum a partial tile's in another
-#: order (a single row is even another routine, a matrix-vector product).
-ROW_TILE = 16
+#: zero rows: its Haswell kernel takes 4 rows at a time and sums a partial tile's in another order
+#: (a single row is even another routine, a matrix-vector product).
+ROW_TILE = 4
 #: ... and its columns in a multiple of this many (the kernel takes 8 at a time), zero columns after the table's.
 COLUMN_TILE = 8
 
@@ -67,37 +67,36 @@ def _rounded_up(count: int, multiple: int) -> int:
     return -(-count // multiple) * multiple
 
 
+def _zeros_after(array, axis: int, multiple: int) -> np.ndarray:
+    """``array`` with zeros after it along ``axis`` up to a multiple of ``multiple``."""
+    missing = _rounded_up(array.shape[axis], multiple) - array.shape[axis]
+    if not missing:
+        return array
+    shape = list(array.shape)
+    shape[axis] = missing
+    return np.concatenate((array, np.zeros(shape)), axis=axis)
+
+
 def by_lanes(lanes, table) -> np.ndarray:
     """The product ``lanes @ table`` (a row per lane) in blocks small enough for OpenBLAS to multiply
     on one thread (on a busy machine its threads wait for each other: a product of 1000 lanes took
-    ten times longer on two), each row the same whatever the other rows: the blocks are whole tiles
-    (:data:`ROW_TILE`, :data:`COLUMN_TILE`), and their size is set by the most values a lane can
-    have, not by the batch's count of terms. ``lanes`` has a multiple of :data:`VALUE_BLOCK` columns."""
-    count, columns = lanes.shape[0], table.shape[1]
-    width = _rounded_up(columns, COLUMN_TILE)
-    chunk = min(width, max(COLUMN_TILE, ONE_THREAD // (2 * TERMS * ROW_TILE) // COLUMN_TILE * COLUMN_TILE))
-    rows = max(ROW_TILE, ONE_THREAD // (2 * TERMS * chunk) // ROW_TILE * ROW_TILE)
-    padded = np.zeros((_rounded_up(count, rows), lanes.shape[1]))
-    padded[:count] = lanes
-    table = np.pad(table, ((0, 0), (0, width - columns)))
-    product = np.empty((padded.shape[0], width))
-    for first in range(0, padded.shape[0], rows):
-        block = padded[first : first + rows]
+    ten times longer on two; and the threads' shares of the rows are not whole tiles), each row the
+    same whatever the other rows: the blocks are whole tiles (:data:`ROW_TILE`, :data:`COLUMN_TILE`).
+    ``lanes`` has a multiple of :data:`VALUE_BLOCK` columns."""
+    count, values = lanes.shape
+    columns = table.shape[1]
+    table = _zeros_after(table, 1, COLUMN_TILE)
+    width = table.shape[1]
+    chunk = min(width, max(COLUMN_TILE, ONE_THREAD // (values * ROW_TILE) // COLUMN_TILE * COLUMN_TILE))
+    rows = max(ROW_TILE, ONE_THREAD // (values * chunk) // ROW_TILE * ROW_TILE)
+    product = np.empty((_rounded_up(count, ROW_TILE), width))
+    for first in range(0, count, rows):
+        block = _zeros_after(lanes[first : first + rows], 0, ROW_TILE)
         for left in range(0, width, chunk):
-            product[first : first + rows, left : left + chunk] = block @ table[:, left : left + chunk]
+            np.matmul(
+                block, table[:, left : left + chunk], out=product[first : first + block.shape[0], left : left + chunk]
+            )
     return product[:count, :columns]
-
-
-def over_terms(products) -> np.ndarray:
-    """The sum of ``products`` over their last axis (a lane's values of the tables times its weights,
-    a multiple of :data:`VALUE_BLOCK`): block by block in order, each block's sum of a fixed length,
-    so that zeros after a lane's own terms change nothing (a sum over the whole axis at once, as
-    ``einsum`` or a matrix-vector product does, has an order set by its length)."""
-    blocks = np.add.reduce(products.reshape(*products.shape[:-1], -1, VALUE_BLOCK), axis=-1)
-    total = blocks[..., 0]
-    for block in range(1, blocks.shape[-1]):
-        total = total + blocks[..., block]
-    return total
 
 
 def interleaved(P, Q, terms: int) -> np.ndarray:
@@ -227,16 +226,13 @@ class GroundTable:
     def at_nodes(self, weights, index):
         """``J`` of each lane at node ``index`` (per lane: (lanes,) or (lanes, m))."""
         rows = self.rows(weights.shape[1] // 2)[np.asarray(index)]
-        lane_weights = weights if rows.ndim == 2 else weights[:, None, :]
-        return over_terms(np.multiply(rows, lane_weights, out=rows))
+        return np.einsum("lk,lk->l" if rows.ndim == 2 else "lmk,lk->lm", rows, weights)
 
     def at_piece_ends(self, weights, piece):
         """``J`` of each lane at both ends of its ``piece`` ((lanes,) or (lanes, m)): (…, 2)."""
         rows = self.rows(weights.shape[1] // 2)
         ends = np.lib.stride_tricks.sliding_window_view(rows, 2, axis=0).swapaxes(1, 2)  # (pieces, 2, 2 terms)
-        ends = ends[piece]
-        lane_weights = weights[:, None, :] if np.ndim(piece) == 1 else weights[:, None, None, :]
-        return over_terms(np.multiply(ends, lane_weights, out=ends))
+        return np.einsum("lik,lk->li" if np.ndim(piece) == 1 else "lmik,lk->lmi", ends[piece], weights)
 
     def on_grid(self, weights, P, Q):
         """``J`` of each lane at a table's columns shared by all lanes: (lanes, columns)."""
