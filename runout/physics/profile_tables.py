@@ -24,6 +24,11 @@ needs its coefficients ``c_k`` (a few dozen numbers) and a look-up. Without the 
 Two readings: planes (:class:`~.polyline.PolylineGround`: nodes at the vertices, ``F`` constant
 on each plane, everything linear in ``s``) and the smoothing spline (:class:`~.profile.SplineGround`:
 nodes on its uniform grid in ``s``, Gauss–Legendre on each quintic piece).
+
+A lane's numbers are the same, to the last bit, whatever other lanes share its batch (issue 22: a
+sweep split among workers, cases run together): its count of terms is its own, the terms other
+lanes need beyond it are zeros, and every sum over terms and every product takes them in an order
+those zeros cannot change (:data:`VALUE_BLOCK`, :func:`by_lanes`).
 """
 
 from __future__ import annotations
