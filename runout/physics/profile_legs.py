@@ -463,7 +463,7 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
     count = table.edges[block + 1] - table.edges[block]
     width = int(np.max(count))
     index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
-    J = table.at_nodes(lanes.weights, index)
+    J = table.at_shared_nodes(lanes.weights, index, block)
     F = table.integrand_at(lanes.e[:, None], lanes.f[:, None], index)
     # a lane with fewer pieces than the widest has its end node again past them: its middles there are that node
     piece = np.arange(width)[None, :] < count[:, None]

@@ -233,6 +233,16 @@ class GroundTable:
         rows = self.rows(weights.shape[1] // 2)[np.asarray(index)]
         return np.einsum("lk,lk->l" if rows.ndim == 2 else "lmk,lk->lm", rows, weights)
 
+    def at_shared_nodes(self, weights, index, group):
+        """:meth:`at_nodes` where the lanes of one ``group`` (a value per lane) share their nodes ``index``
+        (lanes, m): a product per group with its nodes' rows, no row of the tables gathered per lane."""
+        rows = self.rows(weights.shape[1] // 2)
+        J = np.empty(index.shape)
+        for member in np.unique(group):
+            lanes = np.flatnonzero(group == member)
+            J[lanes] = by_lanes(weights[lanes], np.ascontiguousarray(rows[index[lanes[0]]].T))
+        return J
+
     def at_piece_ends(self, weights, piece):
         """``J`` of each lane at both ends of its ``piece`` ((lanes,) or (lanes, m)): (…, 2)."""
         rows = self.rows(weights.shape[1] // 2)
