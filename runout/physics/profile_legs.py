@@ -556,7 +556,7 @@ def _root(function, left, right):
 
 
 def _in_order(values):
-    """Each row's sum, term after term: the same whatever zeros (the columns of other lanes of the
+    """Each row's sum, column after column: the same whatever zeros (the columns of other lanes of the
     batch) come before or after a lane's own (a sum's pairwise order is set by the row's length)."""
     return np.cumsum(values, axis=1)[:, -1]
 
