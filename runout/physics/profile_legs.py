@@ -276,7 +276,7 @@ def _window(ground, lanes, s0, d, curved):
 def _lane_terms(table, d, mu, curved):
     """The lanes' exponents ``e``, friction signs ``f`` and weights of the tables' rows (:mod:`.profile_tables`)."""
     e, f = d * mu * curved, d * mu
-    return e, f, table.weights(table.coefficients(e, table.terms(e)), f)
+    return e, f, table.weights(table.coefficients(e), f)
 
 
 def _plane_legs(table, s0, v0, d, mu, g, curved, end):
@@ -463,7 +463,7 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
     count = table.edges[block + 1] - table.edges[block]
     width = int(np.max(count))
     index = table.edges[block][:, None] + np.minimum(np.arange(width + 1), count[:, None])
-    J = table.at_nodes(lanes.weights, index)
+    J = table.at_shared_nodes(lanes.weights, index, block)
     F = table.integrand_at(lanes.e[:, None], lanes.f[:, None], index)
     # a lane with fewer pieces than the widest has its end node again past them: its middles there are that node
     piece = np.arange(width)[None, :] < count[:, None]
@@ -530,10 +530,15 @@ def _search(lanes: _Spline, block, start, finish, W_finish):
 
 def _root(function, left, right):
     """The root of ``function`` (> 0 at ``left``, ≤ 0 at ``right``) lane by lane: the Illinois
-    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end."""
+    variant of regula falsi (Dowell & Jarratt 1971), the bracket kept; the point ≤ 0 at the end.
+    A lane's bracket stays as it is once narrow enough, whatever the other lanes still need (a
+    step more on a bracket of a few ulps can move its end by one)."""
     f_left, f_right = function(left), function(right)
     side = np.zeros(left.shape)
     for _ in range(ROOT_STEPS):
+        going = ~(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0))
+        if not going.any():
+            break
         with np.errstate(divide="ignore", invalid="ignore"):
             guess = right - f_right * (right - left) / (f_right - f_left)
         middle = 0.5 * (left + right)
@@ -544,11 +549,16 @@ def _root(function, left, right):
         # keep the bracket; halve the value at the end kept twice in a row (Illinois)
         f_right = np.where(positive, np.where(side > 0, 0.5 * f_right, f_right), value)
         f_left = np.where(positive, value, np.where(side < 0, 0.5 * f_left, f_left))
-        left, right = np.where(positive, guess, left), np.where(positive, right, guess)
+        left = np.where(going & positive, guess, left)
+        right = np.where(going & ~positive, guess, right)
         side = np.where(positive, 1.0, -1.0)
-        if np.all(np.abs(right - left) <= 4e-16 * np.maximum(np.abs(right), 1.0)):
-            break
     return right
+
+
+def _in_order(values):
+    """Each row's sum, column after column: the same whatever zeros (the columns of other lanes of the
+    batch) come before or after a lane's own (a sum's pairwise order is set by the row's length)."""
+    return np.cumsum(values, axis=1)[:, -1]
 
 
 def _time_and_peaks(lanes: _Spline, s_event, stopped):
@@ -601,7 +611,7 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
         slope = table.fixed_slopes[columns]
         v2 = np.maximum(W, 0.0) * np.exp(2.0 * part.e[:, None] * slope)
         weights = np.where(mine, table.fixed_weights.ravel()[columns], 0.0)
-        total[inside] += np.sum(weights / np.sqrt(np.where(mine, v2, 1.0)), axis=1)
+        total[inside] += _in_order(weights / np.sqrt(np.where(mine, v2, 1.0)))
         centripetal = np.where(part.curved[:, None], v2 * table.fixed_curvatures[columns] / part.g[:, None], 0.0)
         cos = np.cos(slope)
         positions = np.broadcast_to(table.fixed.ravel()[columns], mine.shape)
