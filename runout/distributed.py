@@ -11,6 +11,7 @@ imports Dask until a client is asked for: a call without one runs as it always d
 from __future__ import annotations
 
 import contextlib
+import gc
 import signal
 import sys
 import threading
@@ -73,12 +74,17 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT):
     except SchedulerUnreachable:
         raise
     except (OSError, TimeoutError) as error:
-        raise SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})") from None
+        failure = SchedulerUnreachable(f"no Dask scheduler answered at {address} within {timeout:g} s ({error})")
     except Exception as error:  # something else answered (a web server: the dashboard's port, 8787)
-        raise SchedulerUnreachable(
+        failure = SchedulerUnreachable(
             f"what answered at {address} is not a Dask scheduler ({type(error).__name__}); a scheduler's address"
             " is its tcp:// one (port 8786 by default), not its dashboard's"
-        ) from None
+        )
+    # the client that failed to start closes itself when it is collected: now, once its error is gone,
+    # not inside the next client's or cluster's start, which holds the lock its close waits for (the
+    # process hung there for good)
+    gc.collect()
+    raise failure
 
 
 def _refuse_if_refused(address: str, location: str, timeout: float) -> None:

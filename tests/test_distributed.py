@@ -425,3 +425,34 @@ def test_more_workers_than_cores_are_as_many_as_the_cores_with_a_note(monkeypatc
     assert result.exit_code == 0
     assert result.stderr.splitlines() == ["note: --workers 5: this machine has 2 cores, and runs a worker on each"]
     assert json.loads(result.stdout) == json.loads(invoke("simulate", SPIRAL, "--format", "json").stdout)
+
+
+def test_a_client_that_fails_to_start_leaves_nothing_to_close_later(monkeypatch):
+    """A client that failed to start closes itself when it is collected; collected inside the next
+    cluster's start, which holds the lock its close waits for, it hung the process for good (the
+    test suite, once). Past the handshake's check (a web server answers it now), the failure is
+    Dask's client's own: it must be collected before the error reaches the caller."""
+    import gc
+    import threading
+
+    import distributed
+
+    from runout import distributed as workers
+
+    def answer(server):
+        while True:
+            connection, _ = server.accept()
+            connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
+            connection.close()
+
+    monkeypatch.setattr(workers, "_refuse_if_silent", lambda address, timeout: None)
+    with socket.create_server(("127.0.0.1", 0)) as server:
+        threading.Thread(target=answer, args=(server,), daemon=True).start()
+        gc.disable()  # as between two of the collector's runs
+        try:
+            with pytest.raises(workers.SchedulerUnreachable):
+                workers.connect(f"tcp://127.0.0.1:{server.getsockname()[1]}")
+            left = [item for item in gc.get_objects() if isinstance(item, distributed.Client)]
+        finally:
+            gc.enable()
+    assert left == []
