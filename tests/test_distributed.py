@@ -450,9 +450,12 @@ def test_a_client_that_fails_to_start_leaves_nothing_to_close_later(monkeypatch)
         threading.Thread(target=answer, args=(server,), daemon=True).start()
         gc.disable()  # as between two of the collector's runs
         try:
+            before = {id(item) for item in gc.get_objects() if isinstance(item, distributed.Client)}  # others' clients
             with pytest.raises(workers.SchedulerUnreachable):
                 workers.connect(f"tcp://127.0.0.1:{server.getsockname()[1]}")
-            left = [item for item in gc.get_objects() if isinstance(item, distributed.Client)]
+            left = [
+                item for item in gc.get_objects() if isinstance(item, distributed.Client) and id(item) not in before
+            ]
         finally:
             gc.enable()
     assert left == []
