@@ -651,3 +651,29 @@ def test_dense_rounded_planes_asked_for_as_planes_are_taken_to_their_rounding():
     assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=0.5)
     every_point = profile_case(np.column_stack((x, np.round(z, 2))), reading="polyline", smoothing=0.0)
     assert every_point.problem.track.ground.x.size == x.size
+
+
+def test_planes_surveyed_every_decimetre_to_a_centimetre_are_planes():
+    """Every 0.1 m to 1 cm the rounding scatters the points by 3 mm, a 4° turn from point to point:
+    read as noise, the 7,800 points (too many to fit planes to) were smoothed, and the spline rang at
+    every corner (a new user's cliff, bench and fan: peak N/W 123, flights 5, 25 m too far, exit 0).
+    That scatter is their rounding: to it, they are the chute's planes."""
+    x, z = dense(CHUTE, spacing=0.1)
+    case = profile_case(np.column_stack((x, np.round(z, 2))), release=CHUTE["release"], friction=CHUTE["friction"])
+    assert case.problem.track.ground.reading == "polyline"
+    result = runout.simulate(case)
+    assert result.stop[0] == pytest.approx(run_survey(CHUTE)["stop"]["x"], abs=0.05)
+    (flight,) = [flight for flight in result.flights if flight["landing"]["v_normal"] > 0.5]  # off the lip only
+    assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=0.5)
+
+
+def test_a_curve_surveyed_every_two_decimetres_to_a_centimetre_is_a_curve():
+    """The same rounding on a parabola: chords of 57 points, each turning by about 8δ/L from the last,
+    all its way, are a curve's, not planes (their breaks are that slight)."""
+    case = profile_case(_parabola_into_a_plain(0.2, 0.01), friction={"mu": 0.2}, release={"x": 0.0})
+    result = runout.simulate(case)
+    peak, v_max, stop = _block_on_parabola_into_a_plain(0.2)
+    assert result.reading == "smooth"
+    assert result.peak_N_over_W == pytest.approx(peak, rel=0.01)
+    assert result.v_max == pytest.approx(v_max, rel=1e-4)
+    assert result.stop[0] == pytest.approx(stop, abs=0.05)

@@ -44,6 +44,8 @@ READINGS = ("polyline", "smooth")
 BAND, BAND_SMOOTHINGS = 0.5, 5.0
 #: Dense noisy points are read as fitted planes where a corner fits them better than a curve by SHARP σ² (5 σ).
 SHARP = 25.0
+#: Points scatter by their rounding (step/√12), no more, up to this factor.
+ROUNDING_NOISE = 1.5
 #: Most points planes are fitted to by default (the fit takes O(n²)); more are smoothed.
 MOST_FITTED = 5000
 #: Planes fitted to points may leave them by this many times the smoothing (RMS) at most.
@@ -70,6 +72,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     reading that leaves it, ``ValueError`` for points that are no ground line.
     """
     x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    external_noise = noise_floor > 0.0  # a raster's, whatever its heights' rounding
     noise_floor = max(noise_floor, height_step(z) / math.sqrt(12.0))  # heights to 0.1 m: 0.029 m of noise
     sparse = x.size < DENSE_POINTS
     if reading is None and smoothing is not None:
@@ -85,7 +88,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     if sparse:
         return planes(x, z, 0.0)
     noise = smoothing_for(x, z, noise_floor)
-    if not is_noisy(x, z, noise):
+    if not is_noisy(x, z, noise) or (not external_noise and is_rounding(z, noise_level(x, z))):
         if not is_exact_plane_wise(x, z):
             return checked(without_ringing(x, z, noise), band)
         return to_their_rounding(x, z)
@@ -102,6 +105,15 @@ def to_their_rounding(x, z) -> PolylineGround:
     a block hopped from kink to kink, 89 times, and ran 40 % too far)."""
     kept = straightened(x, z, height_step(z))
     return PolylineGround(x[kept], z[kept], survey=(x, z))
+
+
+def is_rounding(z, noise: float) -> bool:
+    """Whether the ``noise`` [m] the points show is their heights' rounding, no more
+    (:data:`ROUNDING_NOISE` × step/√12): surveyed every 0.1 m to 1 cm, planes scatter by the
+    rounding's 3 mm, which turns the slope by 4° from point to point, yet they are exact to it
+    (read as noise, a spline through them rang at every corner: peak N/W 123)."""
+    step = height_step(z)
+    return step > 0.0 and noise <= ROUNDING_NOISE * step / math.sqrt(12.0)
 
 
 def without_ringing(x, z, smoothing: float) -> SplineGround:

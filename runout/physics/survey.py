@@ -200,23 +200,30 @@ def smoothing_for(x, z, noise_floor: float = 0.0) -> float:
 CURVE_RUN = 5
 #: Fewest points a plane between breaks of slope has, for the breaks to be corners: fewer, a curve's chords.
 PLANE_POINTS = 10
+#: A break turning by less than this × 8δ/L (δ the heights' step, L the shorter plane) is a curve's chord.
+CHORD_TURNS = 3.0
 
 
 def is_exact_plane_wise(x, z) -> bool:
     """Whether dense exact points (to their rounding) are planes: the planes they show to their
     rounding (:func:`straightened`) have no :data:`CURVE_RUN` breaks in a row that turn the same
-    way with fewer than :data:`PLANE_POINTS` points on each plane between them. A sampled curve
-    straightens into chords √(8 δ R) long (δ the rounding step, R the radius), a few points each,
-    all turning its way, however little it turns from one point to the next (heights to 1 cm every
-    metre on a 400 m radius: 5.7 points a chord, 0.07° a point); planes are long, or break apart."""
-    kept = straightened(x, z, height_step(z))
+    way as a curve's chords do. A sampled curve straightens into chords √(8 δ R) long (δ the
+    rounding step, R the radius), each turning by about 8δ/L from the last, all its way, however
+    little it turns from one point to the next (heights to 1 cm every metre on a 400 m radius: 5.7
+    points a chord, 0.07° a point). A break is a chord's where its planes have fewer than
+    :data:`PLANE_POINTS` points, or it turns by less than :data:`CHORD_TURNS` × 8δ over the shorter;
+    the breaks of planes are isolated, or sharper (every 0.1 m to 1 cm: 57 points a chord)."""
+    step = height_step(z)
+    kept = straightened(x, z, step)
     if kept.size < CURVE_RUN + 2:
         return True
-    sign = np.sign(turns(x[kept], z[kept]))
-    short = np.diff(kept)[1:-1] < PLANE_POINTS  # the planes between consecutive breaks
+    turn = turns(x[kept], z[kept])
+    lengths = np.hypot(np.diff(x[kept]), np.diff(z[kept]))
+    few_points = np.minimum(np.diff(kept)[:-1], np.diff(kept)[1:]) < PLANE_POINTS
+    chord = few_points | (np.abs(turn) * np.minimum(lengths[:-1], lengths[1:]) < CHORD_TURNS * 8.0 * step)
+    sign = np.where(chord, np.sign(turn), 0.0)
     same = np.lib.stride_tricks.sliding_window_view(sign, CURVE_RUN)
-    shorts = np.lib.stride_tricks.sliding_window_view(short, CURVE_RUN - 1)
-    return not bool(np.any(np.all(same == same[:, :1], axis=1) & (same[:, 0] != 0.0) & np.all(shorts, axis=1)))
+    return not bool(np.any(np.all(same == same[:, :1], axis=1) & (same[:, 0] != 0.0)))
 
 
 def is_noisy(x, z, noise: float) -> bool:
