@@ -208,15 +208,15 @@ def check_release_downhill(problem: Problem, given: str) -> tuple:
     where friction holds it there, a warning (the profile may still be given uphill-first). ``given``:
     how the line may have been given the wrong way round."""
     slope = problem.release_slope
-    x = float(problem.track.position(0.0)[0])
     if _at_the_top_of_rising_ground(problem):
         raise Invalid(
             "release",
-            f"the release, x = {x:g} m, is the survey's last point, the top of ground that rises in +x to it,"
-            f" and x runs downhill along a profile: {given} from the top down",
+            f"the release, x = {float(problem.track.position(0.0)[0]):g} m, is the survey's last point, the top of"
+            f" ground that rises in +x to it, and x runs downhill along a profile: {given} from the top down",
         )
     if problem.release_speed > 0.0 or slope >= 0.0:
         return ()
+    x = float(problem.track.position(0.0)[0])
     rises = f"the ground rises from the release in +x (slope {math.degrees(slope):.4g}° at x = {x:g} m), and x runs"
     if not problem.released:
         return (
