@@ -621,6 +621,7 @@ def test_a_slow_creep_back_down_a_counter_slope_stops_just_past_its_foot():
         ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.4433085573195126),
         ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.43508002285837477),
         ([[0, 120], [60, 60], [100, 58], [160, 0], [200, 0], [260, 30], [400, 35]], 0.442895889303924),
+        ([[0, 300], [100, 200], [140, 195], [300, 100], [500, 60], [700, 50], [1000, 50]], 0.31190476190476185),
     ],
 )
 def test_a_block_turned_back_just_above_a_corner_makes_no_energy(points, mu):
@@ -630,7 +631,8 @@ def test_a_block_turned_back_just_above_a_corner_makes_no_energy(points, mu):
     12 m and 2 m short of the sharp-corner oracle, exit 0). The last three are Monte Carlo samples
     that turn back 2 mm past the foot of a counter-slope: a step from the foot onto the level ran
     4.7 cm where the block runs 0.17 mm, and two slid back over the foot and stopped on the slope
-    in one step (they slid back twice)."""
+    in one step (they slid back twice). The last stops 1 m past a corner onto the level: stepped
+    no longer than 1.5 × its time to stop all the way, as from a corner, it stopped 1.2 m short."""
     oracle = planes_oracle.run(points, mu, release_x=0.0)
     result = runout.simulate(profile_case(points, release={"x": 0.0}, friction={"mu": mu}))
     assert result.reversals == oracle["reversals"]

@@ -102,7 +102,8 @@ class _Record:
                 self.trajectories[lane].append(time, y, yp, q)
 
 
-#: A lane slowing down steps at most this many times its time to stop at its deceleration.
+#: A lane slowing down from a corner (a phase's start, an event) first steps at most this many times
+#: its time to stop at its deceleration.
 STOP_STEPS = 1.5
 
 
@@ -257,7 +258,6 @@ class CurvatureSolver:
                 run.turns.append(Segment(state.take(turned), state.step[turned], best[..., turned]))
             run.peaks.offer(state.lanes[moving], values[:, moving], tau_new[moving])
             run.append_nodes(state.lanes[moving], tau_new[moving], best[..., moving])
-            next_step = np.where(moving, np.minimum(next_step, _until_turning_back(best[1], ypp_new)), next_step)
             state = LaneState(
                 state.lanes,
                 np.where(moving, tau_new, state.tau),
