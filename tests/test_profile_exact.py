@@ -271,3 +271,16 @@ def test_a_sweep_whose_lanes_end_their_searches_on_the_last_piece_of_the_ground(
     curvature = runout.sweep_mu(case, mus, method="curvature", tol=TIGHT.tolerance)
     for name in ("stop_x", "v_max", "t_stop"):
         assert_allclose(exact.column(name), curvature.column(name), rtol=RTOL, err_msg=name)
+
+
+@pytest.mark.parametrize("method", ["curvature", "exact"])
+@pytest.mark.parametrize("points", [[[0.0, 50.0], [60.0, 0.0]], [[0.0, 30.0], [40.0, 8.0], [90.0, 0.0]]])
+def test_the_level_ground_beyond_a_survey_counts_in_the_peak_of_normal_force(method, points):
+    """A block that slides off the end of a survey of planes runs out on the level ground taken to go on
+    there, where N = W: the peak N/W is 1 (not the cos β of the last plane), and so is N/(W cos β)."""
+    case = runout.case_from_dict({"track": {"profile": {"points": points}}, "release": {"x": 0.0},
+                                  "friction": {"mu": 0.3}})  # fmt: skip
+    result = runout.simulate(case, method=method)
+    assert result.ran_past_profile
+    assert result.peak_N_over_W == 1.0
+    assert result.peak_amplification == 1.0

@@ -289,6 +289,9 @@ def _flat_run_out(lane: Lane) -> None:
     """On the horizontal beyond the survey: the basal law's flat run-out in closed form."""
     distance, duration = lane.problem.friction.flat_runout(lane.speed, lane.problem.gravity)
     lane.s_flat, lane.flat_start = distance, (lane.time, lane.s, lane.speed, lane.direction)
+    if lane.speed > 0.0:  # on the level N = W: N/W and N/(W cos β) are 1 there
+        lane.offer("N_over_W", 1.0)
+        lane.offer("amplification", 1.0)
     lane.time += duration
     if math.isinf(distance):
         lane.end = "unbounded"
