@@ -12,10 +12,16 @@ projected onto the straight line through them (the least-squares line, from the 
 towards the last), and refused if they stray from it by more than 1 m or 1 % of its length.
 With ``x`` and a height, those. A header of two other names: its first column is x, its
 second z, and a note says so. No header: the first two columns are x and z.
+
+The cells are separated by commas, semicolons or tabs (the first line's separator: a semicolon or a
+tab where it has one, else a comma), and may be quoted. With semicolons or tabs a decimal comma is
+read as a decimal point (``100,5`` is 100.5, as a European spreadsheet writes it); with commas a
+number written so is refused with that hint.
 """
 
 from __future__ import annotations
 
+import csv
 import re
 
 import numpy as np
@@ -28,6 +34,8 @@ MAP_NAMES = {"easting": "x", "east": "x", "e": "x", "northing": "y", "north": "y
 METRES = ("m", "metre", "metres", "meter", "meters", "masl", "mamsl")
 #: How far [m] map points may stray from their straight line, or this share of its length if more.
 STRAY, STRAY_SHARE = 1.0, 0.01
+#: A number written with a decimal comma: ``-12,5``, ``100,``, ``1,5e3``.
+DECIMAL_COMMA = re.compile(r"[+-]?\d*,\d*(?:[eE][+-]?\d+)?")
 
 
 class ProfileCsvError(ValueError):
@@ -36,11 +44,7 @@ class ProfileCsvError(ValueError):
 
 def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     """x and z [m] of the profile in a CSV text, and a note of the columns used where a header chose them."""
-    rows = [
-        (number, [cell.strip() for cell in line.split(",")])
-        for number, line in enumerate(text.splitlines(), start=1)
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
+    rows = _rows(text)
     if not rows:
         raise ProfileCsvError("no rows of numbers in the file")
     if _numbers(rows[0][1][:2]):  # no header: x, z first (a point code or a trailing comma may follow)
@@ -75,6 +79,24 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     )
 
 
+def _rows(text: str) -> list[tuple[int, list[str]]]:
+    """The line number and the cells of each line that is not blank or a comment (``#``)."""
+    lines = [(number, line) for number, line in enumerate(text.splitlines(), start=1)
+             if line.strip() and not line.lstrip().startswith("#")]  # fmt: skip
+    if not lines:
+        return []
+    first = lines[0][1]
+    separator = ";" if ";" in first else "\t" if "\t" in first else ","
+    cells = csv.reader((line for _, line in lines), delimiter=separator)
+    decimal_comma = separator != ","
+    return [(number, [_decimal(cell.strip(), decimal_comma) for cell in row]) for (number, _), row in zip(lines, cells)]
+
+
+def _decimal(cell: str, decimal_comma: bool) -> str:
+    """A cell with a decimal comma written with a point, where the cells are not separated by commas."""
+    return cell.replace(",", ".", 1) if decimal_comma and DECIMAL_COMMA.fullmatch(cell) else cell
+
+
 def _name(cell: str) -> str:
     """A header cell as a column name: lower case, without its unit ("Distance (m)" is distance); a unit
     other than metres is refused."""
@@ -93,7 +115,15 @@ def _columns(rows, columns, names) -> list[np.ndarray]:
     for number, row in rows:
         picked = [row[column] for column in columns if column < len(row)]
         if len(picked) != len(columns) or not _numbers(picked):
-            raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {','.join(row)!r}")
+            comma = next(
+                (cell for cell in picked if DECIMAL_COMMA.fullmatch(cell) and any(map(str.isdigit, cell))), None
+            )
+            hint = (
+                ""
+                if comma is None
+                else (f": {comma!r} has a decimal comma; write it with a point, or separate the cells with semicolons")
+            )
+            raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {','.join(row)!r}{hint}")
         values.append([float(cell) for cell in picked])
     return list(np.array(values, dtype=float).reshape(-1, len(columns)).T)
 

@@ -394,3 +394,28 @@ def test_a_csv_with_a_header_takes_the_columns_named_x_and_z(tmp_path):
     (tmp_path / "ground.csv").write_text("x,z\n0,300\n100,230\nabc,1\n300,100\n")
     with pytest.raises(runout.CaseError, match="line 4: expected numbers x, z, got 'abc,1'"):
         runout.read_cases(str(tmp_path / "case.yaml"))
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "Distance (m);Elevation (m)\n0;300\n100,5;230,25\n200;160\n300;100\n",  # a European spreadsheet's export
+        "x\tz\n0\t300\n100.5\t230.25\n200\t160\n300\t100\n",
+        '"x","z"\n"0","300"\n"100.5","230.25"\n"200","160"\n"300","100"\n',
+        "0;300\n100,5;230,25\n200;160\n300;100\n",  # no header
+    ],
+)
+def test_a_csv_separated_by_semicolons_or_tabs_or_quoted_is_read(tmp_path, text):
+    (tmp_path / "ground.csv").write_text(text)
+    (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
+    (case,) = runout.read_cases(str(tmp_path / "case.yaml"))
+    x, z = case.problem.track.ground.survey
+    assert x.tolist() == [0.0, 100.5, 200.0, 300.0]
+    assert z.tolist() == [300.0, 230.25, 160.0, 100.0]
+
+
+def test_a_decimal_comma_in_a_comma_separated_csv_is_refused_with_the_hint(tmp_path):
+    (tmp_path / "ground.csv").write_text('x,z\n0,300\n100,"230,5"\n200,160\n')
+    (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
+    with pytest.raises(runout.CaseError, match="line 3: .*'230,5' has a decimal comma; write it with a point"):
+        runout.read_cases(str(tmp_path / "case.yaml"))
