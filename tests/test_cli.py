@@ -120,6 +120,18 @@ def test_invalid_case_is_reported_and_the_others_still_run(tmp_path):
     )
 
 
+def test_a_decimal_comma_in_braces_is_named_as_the_likely_cause(tmp_path):
+    """``{mu: 0,3}`` is two entries to YAML, ``mu: 0`` and a key ``3``: the error says why."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("track: {profile: {points: [[0, 50], [60, 0]]}}\nrelease: {x: 0}\nfriction: {mu: 0,3}\n")
+    result = CliRunner().invoke(main, ["simulate", str(bad)])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        f"error: {bad}: document 1: friction.3: unknown key; a decimal comma in mu? in braces YAML ends an entry at"
+        " a comma: write the number with a point (allowed: mu, phi_deg, xi, thickness)\n"
+    )
+
+
 def test_usage_error_is_exit_2():
     result = CliRunner().invoke(main, ["simulate", example("planar-incline.yaml"), "--format", "xml"])
     assert result.exit_code == 2

@@ -17,13 +17,27 @@ class Invalid(Exception):
 
 
 def check_keys(mapping, allowed, where: str) -> None:
+    previous = None
     for key in mapping:
         if key not in allowed:
             import difflib  # only for the hint: startup counts
 
             hint = difflib.get_close_matches(str(key), allowed, n=1)
             suggestion = f"; did you mean '{hint[0]}'?" if hint else ""
+            if _after_a_decimal_comma(previous, key, mapping):
+                suggestion = (f"; a decimal comma in {previous}? in braces YAML ends an entry at a comma:"
+                              " write the number with a point")  # fmt: skip
             raise Invalid(f"{where}.{key}".lstrip("."), f"unknown key{suggestion} (allowed: {', '.join(allowed)})")
+        previous = key
+
+
+def _after_a_decimal_comma(previous, key, mapping) -> bool:
+    """Whether ``key`` is the digits after a decimal comma of the value before it (``{mu: 0,3}``)."""
+
+    def whole(value):
+        return isinstance(value, int) and not isinstance(value, bool)
+
+    return previous is not None and whole(mapping[previous]) and whole(key) and key >= 0 and mapping[key] is None
 
 
 def mapping_of(value, where: str, allowed) -> dict:
