@@ -79,6 +79,16 @@ def test_a_surveyed_slope_reports_its_surveyed_points():
     assert record["release_slope_deg"] == 45.0
 
 
+@pytest.mark.parametrize("method", ["curvature", "exact"])
+@pytest.mark.parametrize("points", [[[0, 10], [10, 0]], [[0, 50], [30, 21], [70, 3]]])
+def test_a_survey_that_ends_at_its_foot_reports_its_last_point_exactly(points, method):
+    """The foot at the last point of a survey (beyond which the ground is level) is that point, not
+    the end of the last plane worked out along it (10.000000000000002)."""
+    text = f"track: {{profile: {{points: {points}}}}}\nrelease: {{x: 0}}\nfriction: {{mu: 0.3}}\n"
+    record = json.loads(invoke("simulate", "-", "--format", "jsonl", "--method", method, input=text).stdout)
+    assert record["foot"] == {"x": float(points[-1][0]), "z": float(points[-1][1])}
+
+
 @pytest.mark.parametrize("slope", [20, 30, 60])
 def test_a_release_slope_given_in_degrees_is_reported_as_given(slope):
     text = f"track: {{spiral: {{a: 200, k: 0.3}}}}\nrelease: {{slope_deg: {slope}}}\nfriction: {{mu: 0.1}}\n"

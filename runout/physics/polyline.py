@@ -127,7 +127,7 @@ class PolylineGround(MadeFromInputs):
             arc, x, z, slopes = self._lists
             if s < 0.0:
                 return x[0] + s, z[0]
-            if s > arc[-1]:
+            if s >= arc[-1]:  # at the last point too: that point, exactly
                 return x[-1] + s - arc[-1], z[-1]
             point = min(max(bisect.bisect_right(arc, s) - 1, 0), len(x) - 2)
             along, slope = s - arc[point], slopes[point + 1]
@@ -138,7 +138,7 @@ class PolylineGround(MadeFromInputs):
         slope = self.plane_slopes[point]
         x = self.x[point] + along * np.cos(slope)
         z = self.z[point] - along * np.sin(slope)
-        before, beyond = s < 0.0, s > self.length
+        before, beyond = s < 0.0, s >= self.length  # at the last point too: that point, exactly
         x = np.where(before, self.x[0] + s, np.where(beyond, self.x[-1] + s - self.length, x))
         z = np.where(before, self.z[0], np.where(beyond, self.z[-1], z))
         return x, z
