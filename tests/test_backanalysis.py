@@ -295,6 +295,22 @@ def test_command_json_has_the_solved_key_the_target_the_residual_and_the_run():
     assert records[0]["mu"] > records[1]["mu"]  # a shorter run-out needs more friction
 
 
+def test_command_warns_of_a_fitted_stop_beyond_the_survey(tmp_path):
+    """A mapped stop beyond the last surveyed point is fitted on the level ground taken to go on there,
+    which the survey says nothing of: the warning simulate gives, with the fitted value, once."""
+    case = tmp_path / "short.yaml"
+    case.write_text("track: {profile: {points: [[0, 50], [30, 21], [70, 3]]}}\nrelease: {x: 0}\nfriction: {mu: 0.3}\n")
+    result = run(str(case), "--stop-x", "60,100", "--format", "jsonl")
+    assert result.exit_code == 0, result.output
+    beyond = json.loads(result.stdout.splitlines()[1])
+    assert beyond["ran_past_profile"] and beyond["stop"]["x"] == pytest.approx(100.0, abs=1e-6)
+    assert result.stderr == (
+        f"warning: {case}: document 1: the block stops 30 m beyond the end of the survey (x = 70 m), on the level"
+        " ground taken to go on there (ran_past_profile): the survey says nothing of that ground"
+        f" (µ = {beyond['mu']:g})\n"
+    )
+
+
 def test_command_refuses_an_unreachable_target_and_still_prints_the_others():
     case = str(CASES / "voellmy-rock-avalanche.yaml")
     result = run(case, "--runout", "3000,700", "--solve", "xi", "--format", "jsonl")

@@ -10,6 +10,7 @@ import click
 from ..api import SimulationError
 from ..backanalysis import BackAnalysisError, Fit, StopJump, Target, back_analyse
 from .inputs import Errors, valid_cases, where
+from .notes import SweepNotes
 from .output import Writer, output_options, print_table, resolve_format, say
 from .simulate import method_options
 from .sweep import numbers
@@ -156,7 +157,7 @@ def back_analyse_command(
         except ValueError as error:  # xi asked of a Coulomb case
             errors.report(f"{where(item)}: {error}")
             continue
-        previous = None
+        previous, noted = None, SweepNotes(item, "µ" if solve == "mu" else "ξ", len(answers))
         for answer in answers:
             if isinstance(answer, StopJump) and answer.fits:  # the target has its rows: this is a note
                 say(f"note: {where(item)}: {answer}")
@@ -169,5 +170,7 @@ def back_analyse_command(
             previous = answer.target
             record = answer.values()
             writer.write(table_row(record) if output_format == "table" else record)
+            noted.add(answer.value, answer.result)  # a fitted stop beyond the survey, on ground it does not cover
+        noted.say()
     writer.close()
     raise SystemExit(errors.exit_status)
