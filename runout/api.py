@@ -6,8 +6,10 @@ laws. A case that fails inside the engine fails alone: the others keep their res
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
+import gc
 from collections import deque
 from collections.abc import Iterable, Iterator
 from itertools import groupby
@@ -129,7 +131,26 @@ def result_of(case: Case, columns: RunColumns, row: int, tol: float) -> Result:
 
 def solve_batch(method: str, tol: float, cases: list) -> RunColumns:
     """The runs of a batch of cases of one model as columns (what a worker runs)."""
-    return MODELS[cases[0].model].solve(cases, method, Settings(tolerance=tol))
+    with collector_paused():
+        return MODELS[cases[0].model].solve(cases, method, Settings(tolerance=tol))
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector off while a batch is made, on again as it was after.
+
+    A batch makes tens of thousands of small objects (lanes, their records, results) that form no
+    reference cycles and live until the batch is done: the collector's passes over them found
+    nothing to free and took a fifth of a Monte Carlo study on a profile (0.5 s of 2.3 s in 10,000
+    samples). Reference counting frees everything else as before.
+    """
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
 
 
 def simulate(

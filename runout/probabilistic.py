@@ -27,7 +27,7 @@ from statistics import NormalDist
 
 import numpy as np
 
-from .api import BATCH, SimulationError, _check, solve_batch
+from .api import BATCH, SimulationError, _check, collector_paused, solve_batch
 from .cases import Case, CaseError
 from .cases.profiles import with_files_resolved
 from .columns import RunColumns
@@ -203,8 +203,9 @@ def sample_cases(case: Case, samples: int, seed: int, lhs: bool = False):
 
 def run_part(plan: Plan, method: str, tol: float, part: Part):
     """A chunk drawn, checked and run: its values, its refused draws, its runs as columns (what a worker runs)."""
-    values, cases, redrawn = sample_part(plan, part)
-    return values, redrawn, solve_batch(method, tol, cases)
+    with collector_paused():  # the drawn cases too
+        values, cases, redrawn = sample_part(plan, part)
+        return values, redrawn, solve_batch(method, tol, cases)
 
 
 _OUTCOME_NAMES = ("released", "reached_foot", "unbounded", "L", "H", "H_over_L", "stop_x", "stop_z", "past_foot",

@@ -43,8 +43,9 @@ PEAK_STEPS = 2
 END_NODES = 12
 
 _STOP, _LIFT, _END = 0, 1, 2
-#: The peaks a leg offers its lane, in the order :func:`_land` takes them.
+#: The peaks a leg offers its lane.
 PEAKS = ("v", "N_over_W", "amplification")
+NOT_FINITE = "the exact first integral gave no finite number for this case"
 
 
 def solve_profiles_exact(problems) -> list:
@@ -104,40 +105,38 @@ def _group_phase(ground, lanes) -> None:
     solve = _plane_legs if table.planes else _spline_legs
     kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
     x, z = ground.position(s_event)  # where a stop rests or turns back: for all lanes at once
-    stops = zip(ground.slope(s_event, d).tolist(), zip(x.tolist(), z.tolist()))
+    slope = ground.slope(s_event, d)
     at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
     events = np.where(at_once, "", np.where(kind == _LIFT, "lift-off", np.where(at_foot, "foot", "corner")))
-    lane_peaks = zip(*(peaks[name].tolist() for name in PEAKS))
-    for lane, code, s, v, dt, found, stop, event in zip(
-        lanes, kind.tolist(), s_event.tolist(), speed.tolist(), duration.tolist(), lane_peaks, stops, events.tolist()
-    ):
-        _guarded(lane, _land, code, s, v, dt, found, stop if code == _STOP else None, event)
+    speed = np.where(kind == _STOP, 0.0, speed)
+    time = np.array([lane.time for lane in lanes]) + duration
+    finite = np.isfinite(time) & np.isfinite(s_event) & np.isfinite(speed)
+    found = (np.where(np.isfinite(peaks[name]), peaks[name], -np.inf).tolist() for name in PEAKS)
+    for lane, ok, code, s, v, t, v_peak, n_peak, a_peak, event, *stop in zip(
+        lanes, finite.tolist(), kind.tolist(), s_event.tolist(), speed.tolist(), time.tolist(), *found,
+        events.tolist(), slope.tolist(), x.tolist(), z.tolist(),
+    ):  # fmt: skip
+        if not ok:
+            lane.end, lane.error = "failed", FloatingPointError(NOT_FINITE)
+            continue
+        lane.path += abs(s - lane.s)
+        lane.s, lane.speed, lane.time = s, v, t
+        best = lane.peaks
+        if v_peak > best["v"]:
+            best["v"] = v_peak
+        if n_peak > best["N_over_W"]:
+            best["N_over_W"] = n_peak
+        if a_peak > best["amplification"]:
+            best["amplification"] = a_peak
+        if code == _STOP:
+            _guarded(lane, _stop, stop[0], (stop[1], stop[2]))
+        elif event:
+            _guarded(lane, _after, event)
     if at_once.any():
         _corners([lane for index, lane in enumerate(lanes) if at_once[index] and lane.end is None])
     going = [lane for index, lane in enumerate(lanes) if at_foot[index] and kind[index] == _END and lane.end is None]
     if going:  # past the foot on the ground (N ≥ 0 there: no lift-off before it): on at once
         _group_phase(ground, going)
-
-
-def _land(lane, code, s, speed, duration, peaks, stop, event) -> None:
-    """The lane moved to its event at ``s`` [m] (of kind ``code``) with ``speed`` [m/s] after
-    ``duration`` [s], its ``peaks`` on the way (of :data:`PEAKS`) kept, and the event acted on: a
-    ``stop`` (the slope ahead and the point), else ``event`` ("lift-off", "foot" or "corner"; ""
-    where the caller acts on it)."""
-    lane.path += abs(s - lane.s)
-    lane.s = s
-    lane.speed = speed if code != _STOP else 0.0
-    lane.time += duration
-    if not (math.isfinite(lane.time) and math.isfinite(lane.s) and math.isfinite(lane.speed)):
-        raise FloatingPointError("the exact first integral gave no finite number for this case")
-    best = lane.peaks
-    for name, value in zip(PEAKS, peaks):
-        if math.isfinite(value) and value > best[name]:
-            best[name] = value
-    if stop is not None:
-        _stop(lane, *stop)
-    elif event:
-        _after(lane, event)
 
 
 def _corners(lanes) -> None:
@@ -164,30 +163,29 @@ def _corners(lanes) -> None:
     climb = kept * kept / (2.0 * np.array([lane.problem.gravity for lane in lanes])
                            * (np.sin(-d * after) + mu * np.cos(d * after)))  # fmt: skip
     notch = is_notch(before, after, d) & (np.abs(np.tan(after)) > mu) & (climb < V_NOTCH_CLIMB)
-    tolerance = SAME_POINT * length
-    simple = []
-    places = zip(s.tolist(), zip(x.tolist(), z.tolist()), d.tolist())
-    rules = zip(flying.tolist(), before.tolist(), kept.tolist(), notch.tolist())
-    for index, (lane, (arc, point, direction), (takes_off, slope_before, speed_kept, rests)) in enumerate(
-        zip(lanes, places, rules)
+    foot = np.array([lane.track.foot for lane in lanes])
+    arrives = np.array([lane.v_foot is None for lane in lanes]) & (d > 0) & (np.abs(s - foot) <= SAME_POINT * length)
+    bounces = np.array([lane.track.restitution_normal > 0.0 for lane in lanes])
+    further = x > np.array([-math.inf if lane.reach is None else lane.reach[0] for lane in lanes])
+    for lane, arc, x_here, z_here, is_further, is_foot, takes_off, bouncing, slope_before, speed_kept, rests in zip(
+        lanes, *(array.tolist() for array in (s, x, z, further, arrives, flying, bounces, before, kept, notch))
     ):
         lane.s = arc
-        lane.offer_reach(*point)
-        if lane.v_foot is None and direction > 0 and abs(arc - lane.track.foot) <= tolerance:
+        if is_further:
+            lane.reach = (x_here, z_here, lane.time)
+        if is_foot:
             lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
         if takes_off:
-            if lane.track.restitution_normal > 0.0:
+            if bouncing:
                 _fly(lane, slope_before)  # it may bounce: one at a time
-            else:
-                simple.append(index)
             continue
         lane.speed = speed_kept
         if rests:
             lane.speed = 0.0
-            lane.end, lane.stop = "rest", point
-    if simple:
-        index = np.array(simple)
-        _flights([lanes[i] for i in simple], x[index], z[index], speed[index], d[index], before[index])
+            lane.end, lane.stop = "rest", (x_here, z_here)
+    simple = np.flatnonzero(flying & ~bounces)
+    if simple.size:
+        _flights([lanes[i] for i in simple], x[simple], z[simple], speed[simple], d[simple], before[simple])
 
 
 def _flights(lanes, x, z, speed, d, slope) -> None:
@@ -195,6 +193,7 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
     :func:`.profile_motion._fly`'s, the landing the first root of the parabola on a plane."""
     ground = lanes[0].ground
     g = np.array([lane.problem.gravity for lane in lanes])
+    t0 = np.array([lane.time for lane in lanes])
     vx, vz = d * speed * np.cos(slope), -d * speed * np.sin(slope)
     duration = _landing_times(ground, x, z, vx, vz, g)
     x_land, vz_land = x + vx * duration, vz - g * duration
@@ -203,26 +202,30 @@ def _flights(lanes, x, z, speed, d, slope) -> None:
     slope_land = ground.slope(s_land, np.where(vx != 0.0, np.sign(vx), 1.0))
     tangential = vx * np.cos(slope_land) - vz_land * np.sin(slope_land)
     normal = vx * np.sin(slope_land) + vz_land * np.cos(slope_land)  # < 0: into the ground
+    out = np.array([lane.track.restitution_tangential for lane in lanes]) * np.abs(tangential)
+    direction = np.where(out > 0.0, np.copysign(1.0, tangential), np.copysign(1.0, np.where(slope_land == 0.0, 1.0,
+                                                                                           slope_land)))  # fmt: skip
+    v_off, v_in = np.hypot(vx, vz), np.hypot(vx, vz_land)
     x_foot = ground.position(np.array([lane.track.foot for lane in lanes]))[0]
-    takeoffs = zip(x.tolist(), z.tolist(), vx.tolist(), vz.tolist(), g.tolist(), duration.tolist(), x_foot.tolist())
-    landings = zip(x_land.tolist(), z_land.tolist(), vz_land.tolist(), s_land.tolist(), tangential.tolist(),
-                   normal.tolist(), slope_land.tolist())  # fmt: skip
-    for lane, (x0, z0, vx0, vz0, gravity, flight_time, foot), (x1, z1, vz1, s1, along, into, slope1) in zip(
-        lanes, takeoffs, landings
+    crossing = np.where(vx > 0.0, (x_foot - x) / np.where(vx > 0.0, vx, 1.0), 0.0)
+    crosses = np.array([lane.v_foot is None for lane in lanes]) & (vx > 0.0) & (x < x_foot) & (x_foot <= x_land)
+    v_foot = np.hypot(vx, vz - g * crossing)
+    further = x_land > np.array([-math.inf if lane.reach is None else lane.reach[0] for lane in lanes])
+    arrays = (x, z, v_off, t0, x_land, z_land, v_in, -normal, t0 + duration, out, s_land, direction, crosses, v_foot,
+              t0 + crossing, further)  # fmt: skip
+    for lane, x0, z0, v0, time0, x1, z1, v1, into, time1, v_out, s1, way, foot, at_foot, t_foot, is_further in zip(
+        lanes, *(array.tolist() for array in arrays)
     ):
-        takeoff = {"x": x0, "z": z0, "v": math.hypot(vx0, vz0), "t": lane.time}
-        if lane.v_foot is None and vx0 > 0.0 and x0 < foot <= x0 + vx0 * flight_time:
-            crossing = (foot - x0) / vx0
-            lane.v_foot, lane.t_foot = math.hypot(vx0, vz0 - gravity * crossing), lane.time + crossing
-        lane.time += flight_time
-        lane.s = s1
-        out = lane.track.restitution_tangential * abs(along)
-        landing = {"x": x1, "z": z1, "v_in": math.hypot(vx0, vz1), "v_normal": -into, "t": lane.time, "v_out": out}
+        if foot:
+            lane.v_foot, lane.t_foot = at_foot, t_foot
+        takeoff = {"x": x0, "z": z0, "v": v0, "t": time0}
+        landing = {"x": x1, "z": z1, "v_in": v1, "v_normal": into, "t": time1, "v_out": v_out}
         lane.flights += ({"takeoff": takeoff, "landing": landing},)
-        lane.peaks["v"] = max(lane.peaks["v"], landing["v_in"], takeoff["v"])
-        lane.offer_reach(x1, z1)
-        lane.speed = out
-        lane.direction = math.copysign(1.0, along) if out > 0.0 else math.copysign(1.0, slope1 or 1.0)
+        peaks = lane.peaks
+        peaks["v"] = max(peaks["v"], v1, v0)
+        if is_further:
+            lane.reach = (x1, z1, time1)
+        lane.time, lane.s, lane.speed, lane.direction = time1, s1, v_out, way
 
 
 def _landing_times(ground, x0, z0, vx, vz, gravity):

@@ -121,8 +121,10 @@ def solve_profiles(problems, settings: Settings = Settings(), record: bool = Fal
         results.append(lane)
     active = list(lanes)
     while active:
-        for lane in active:
-            _guarded(lane, _before_phase)
+        for lane in active:  # the test of _before_phase's first step here: most lanes are on planes of the survey
+            ground = lane.problem.track.ground
+            if ground.curved or (lane.s >= ground.length if lane.direction > 0 else lane.s <= 0.0):
+                _guarded(lane, _before_phase)
         active = [lane for lane in active if lane.end is None]
         if active:
             phase(active, settings, record)
