@@ -284,3 +284,31 @@ def test_the_level_ground_beyond_a_survey_counts_in_the_peak_of_normal_force(met
     assert result.ran_past_profile
     assert result.peak_N_over_W == 1.0
     assert result.peak_amplification == 1.0
+
+
+@pytest.mark.parametrize("release, mu", [(20.0, 0.3), (10.0, 0.1)])
+def test_smooth_pieces_joined_at_breaks_agree_with_the_integrator(release, mu):
+    """A crest onto a 70° face into a plain, read as splines joined at the break (tests/test_reading.py):
+    the first integral piece by piece, each break a leg's end, against the method of curvature."""
+    from test_reading import _hump_then_face_then_plain, profile_case
+
+    points, _ = _hump_then_face_then_plain()
+    case = profile_case(points, release={"x": release}, friction={"mu": mu})
+    assert type(case.problem.track.ground).__name__ == "JoinedGround"
+    exact = runout.simulate(case, method="exact")
+    assert_same_motion(exact, runout.simulate(case, tol=TIGHT.tolerance), scale=300.0)
+    assert len(exact.flights) == 1
+
+
+def test_a_parabola_into_a_plane_into_a_plain_joined_agrees_with_the_integrator_and_scipy():
+    """The curve rounded to a centimetre, read as pieces joined at the break into the plain."""
+    x = np.arange(0.0, 400.0 + 1.0, 2.0)
+    z = np.where(x <= 100.0, 0.002 * (x - 200.0) ** 2, np.maximum(20.0 - 0.4 * (x - 100.0), 0.0))
+    points = np.column_stack((x, np.round(z, 2))).tolist()
+    case = runout.case_from_dict({"track": {"profile": {"points": points}}, "release": {"x": 0.0},
+                                  "friction": {"mu": 0.3}})  # fmt: skip
+    assert type(case.problem.track.ground).__name__ == "JoinedGround"
+    exact = runout.simulate(case, method="exact")
+    integrated = runout.simulate(case, tol=TIGHT.tolerance)
+    assert_same_motion(exact, integrated, scale=400.0)
+    assert_allclose(exact.v_foot, integrated.v_foot, rtol=RTOL)

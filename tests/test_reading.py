@@ -679,3 +679,131 @@ def test_a_curve_surveyed_every_two_decimetres_to_a_centimetre_is_a_curve():
     assert result.peak_N_over_W == pytest.approx(peak, rel=0.01)
     assert result.v_max == pytest.approx(v_max, rel=1e-4)
     assert result.stop[0] == pytest.approx(stop, abs=0.05)
+
+
+# --- a curve joined to planes at sharp breaks ----------------------------------------------------
+
+HUMP_RADIUS, FACE_DEG, FACE_FOOT_X = 50.0, 70.0, 89.5
+
+
+def _hump_then_face_then_plain(spacing=0.25):
+    """A circular crest (radius 50 m, its top at x = 0), its tangent plane at 70° down to x = 89.5 (a
+    sample), then a level plain: the crest and the face meet with no break, the face and the plain
+    at a sharp one (a new user's case)."""
+    radius, face = HUMP_RADIUS, math.radians(FACE_DEG)
+    x_tangent, z_tangent = radius * math.sin(face), radius * math.cos(face) - radius
+    z_foot = z_tangent - math.tan(face) * (FACE_FOOT_X - x_tangent)
+    x = np.arange(0.0, 300.0 + spacing / 2, spacing)
+    on_crest = x <= x_tangent
+    z = np.where(on_crest, np.sqrt(radius**2 - np.minimum(x, radius) ** 2) - radius,
+                 np.maximum(z_tangent - math.tan(face) * (x - x_tangent), z_foot))  # fmt: skip
+    return np.column_stack((x, z)), (x_tangent, z_tangent, z_foot)
+
+
+def _flight_onto_the_face(x0, z0, vx, vz, g=9.81):
+    """Where a flight from (x0, z0) at (vx, vz) meets the face, and its speed along the face there."""
+    face = math.radians(FACE_DEG)
+    (_, (x_tangent, z_tangent, _)) = _hump_then_face_then_plain()
+    # z0 + vz t − g t²/2 = z_tangent − tan(face) (x0 + vx t − x_tangent)
+    a, b, c = -0.5 * g, vz + math.tan(face) * vx, z0 - z_tangent + math.tan(face) * (x0 - x_tangent)
+    t = (-b - math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    x, vz_land = x0 + vx * t, vz - g * t
+    return x, z0 + vz * t - 0.5 * g * t * t, vx * math.cos(face) - vz_land * math.sin(face)
+
+
+def test_a_crest_onto_a_face_into_a_plain_frictionless_flies_once_as_the_closed_forms_say():
+    """From the crest's top, frictionless: lift-off where cos θ = 2/3 at v² = 2gR/3 (SPEC's check),
+    one flight onto the face, down it to the plain at the speed energy gives. Read as one spline, the
+    points rang at the break into the plain: two invented flights, one 106 m along the plain (N/W 907)."""
+    g, radius = 9.81, HUMP_RADIUS
+    points, (_, _, z_foot) = _hump_then_face_then_plain()
+    case = profile_case(points, release={"x": 0.0, "v0": 0.01}, friction={"mu": 0.0})
+    result = runout.simulate(case)
+    assert result.reading == "smooth"
+    (flight,) = result.flights
+    theta = math.acos(2.0 / 3.0)
+    v_off = math.sqrt(0.01**2 + 2.0 * g * radius / 3.0)
+    assert flight["takeoff"]["x"] == pytest.approx(radius * math.sin(theta), abs=2e-3)
+    assert flight["takeoff"]["v"] == pytest.approx(v_off, rel=1e-4)
+    x0, z0 = radius * math.sin(theta), radius * math.cos(theta) - radius
+    x_land, z_land, along = _flight_onto_the_face(x0, z0, v_off * math.cos(theta), -v_off * math.sin(theta))
+    assert flight["landing"]["x"] == pytest.approx(x_land, abs=5e-3)
+    assert result.v_foot == pytest.approx(math.sqrt(along**2 + 2.0 * g * (z_land - z_foot)), rel=1e-4)
+    assert result.foot == pytest.approx((FACE_FOOT_X, z_foot), abs=1e-9)
+    assert result.motion == "unbounded"
+    assert result.peak_N_over_W == pytest.approx(1.0, abs=1e-6)  # on the plain; below 1 on the crest
+
+
+def test_a_crest_onto_a_face_into_a_plain_with_friction_stops_where_an_independent_integration_says():
+    """µ 0.3 from x = 20: scipy on the crest (the first integral's equation, to N = 0), the flight onto
+    the face, the face in closed form, e^(−2µΔβ) at the break (SPEC §3.1), the plain. One spline
+    through the points stopped 20 m too far."""
+    from scipy.integrate import solve_ivp
+
+    g, mu, radius, face = 9.81, 0.3, HUMP_RADIUS, math.radians(FACE_DEG)
+    points, (x_tangent, z_tangent, z_foot) = _hump_then_face_then_plain()
+
+    def rate(theta, state):  # v² along the crest in its angle θ from the top, ds = R dθ
+        return [radius * (2.0 * g * math.sin(theta) - 2.0 * mu * (g * math.cos(theta) - state[0] / radius))]
+
+    def lift(theta, state):
+        return g * math.cos(theta) - state[0] / radius
+
+    lift.terminal = True
+    start = math.asin(20.0 / radius)
+    crest = solve_ivp(rate, (start, face), [0.0], events=lift, method="DOP853", rtol=1e-12, atol=1e-12)
+    (theta,), ((v2,),) = crest.t_events[0], crest.y_events[0]
+    v = math.sqrt(v2)
+    x0, z0 = radius * math.sin(theta), radius * math.cos(theta) - radius
+    x_land, z_land, along = _flight_onto_the_face(x0, z0, v * math.cos(theta), -v * math.sin(theta))
+    down = (z_land - z_foot) / math.sin(face)
+    at_break = along**2 + 2.0 * g * down * (math.sin(face) - mu * math.cos(face))
+    stop = FACE_FOOT_X + at_break * math.exp(-2.0 * mu * face) / (2.0 * mu * g)
+    case = profile_case(points, release={"x": 20.0}, friction={"mu": mu})
+    result = runout.simulate(case)
+    (flight,) = result.flights
+    assert flight["takeoff"]["x"] == pytest.approx(x0, abs=2e-3)
+    assert flight["landing"]["x"] == pytest.approx(x_land, abs=5e-3)
+    assert result.v_foot == pytest.approx(math.sqrt(at_break), rel=1e-4)
+    assert result.stop[0] == pytest.approx(stop, abs=0.02)
+
+
+def test_a_curve_tangent_into_a_plane_into_a_plain_rounded_to_a_centimetre_keeps_to_the_ground():
+    """z = 0.002 (x − 200)² to x = 100, its tangent plane to x = 150, then level, every 2 m to 1 cm (a
+    new user's case): one spline rang at the break (slope 22° → 25° → −3°): two flights on ground that is
+    concave everywhere, a peak N/W of 14.3, the stop 6.6 m too far. The first integral on the parabola,
+    the plane in closed form, the break's e^(−2µΔβ), the plain."""
+    from scipy.integrate import quad
+
+    g, mu = 9.81, 0.3
+    x = np.arange(0.0, 400.0 + 1.0, 2.0)
+    z = np.where(x <= 100.0, 0.002 * (x - 200.0) ** 2, np.maximum(20.0 - 0.4 * (x - 100.0), 0.0))
+    case = profile_case(np.column_stack((x, np.round(z, 2))), release={"x": 0.0}, friction={"mu": mu})
+    result = runout.simulate(case)
+
+    def beta(at):
+        return math.atan(-0.004 * (at - 200.0))
+
+    def integrand(at):  # d/dx of v² e^(−2µβ) (SPEC §1.5, on the ground, downhill)
+        return 2.0 * g * math.exp(-2.0 * mu * beta(at)) * (math.tan(beta(at)) - mu)
+
+    v2 = math.exp(2.0 * mu * beta(100.0)) * quad(integrand, 0.0, 100.0, epsabs=1e-12, epsrel=1e-12)[0]
+    plane = math.atan(0.4)
+    v2 += 2.0 * g * (50.0 / math.cos(plane)) * (math.sin(plane) - mu * math.cos(plane))
+    stop = 150.0 + v2 * math.exp(-2.0 * mu * plane) / (2.0 * mu * g)
+    assert not result.flights
+    assert result.stop[0] == pytest.approx(stop, abs=0.05)  # the heights' rounding: 2 mm measured
+    assert result.peak_N_over_W < 1.2
+
+
+@pytest.mark.parametrize("method", ["curvature", "exact"])
+def test_a_smooth_reading_ending_on_a_plain_is_no_take_off_at_its_last_point(method):
+    """A spline through the points of a plain is level only to 1e-13, either way: where it rose, the end
+    of the survey was a convex corner of 1e-13 rad, and the block "flew" there, a flight of no length
+    that counted as an impact (a new user's case: a hill, then a plain the block runs off)."""
+    x = np.arange(0.0, 700.0 + 0.25, 0.5)
+    z = 10.0 * np.exp(-(((x - 300.0) / 15.0) ** 2))  # a hill 10 m high, flat within 1e-300 m at the ends
+    case = profile_case(np.column_stack((x, z)), release={"x": 150.0, "v0": 30.0}, friction={"mu": 0.05})
+    result = runout.simulate(case, method=method)
+    assert result.ran_past_profile
+    assert all(flight["landing"]["x"] - flight["takeoff"]["x"] > 1.0 for flight in result.flights)

@@ -295,50 +295,60 @@ class SplineGround(MadeFromInputs):
         return s in (0.0, self.length)
 
     def first_level_point(self, start: float) -> float:
-        """Arc length of the foot: the first point at or beyond ``start`` where the slope reaches 0,
-        not inside a wiggle (:func:`.survey.level_point`); the last point if there is none."""
-        grid = np.linspace(start, self.length, max(2, int(NODES * (self.length - start) / self.length) + 2))
-        slope = self.slope(grid)
-        level = (slope <= 0.0) & np.concatenate(([True], slope[:-1] > 0.0))  # a curve's level points are true
-        x, z = self.position(grid)
-        index = level_point(x, z, level, float(x[0]))
-        if index is None:
-            return self.length
-        if index == 0:
-            return float(start)
-        low, high = grid[index - 1], grid[index]
-        for _ in range(60):  # bisection: the slope reaches 0 in (low, high]
-            middle = 0.5 * (low + high)
-            low, high = (middle, high) if self.slope(middle) > 0.0 else (low, middle)
-        return float(high)
+        """The foot (:func:`first_level_point`)."""
+        return first_level_point(self, start)
 
     def landing_time(self, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float:
-        """Time [s] of the first meeting of the path ``(x0 + vx t, z0 + vz t − g t²/2)`` with the ground.
+        """The landing of a flight (:func:`landing_time`)."""
+        return landing_time(self, x0, z0, vx, vz, gravity)
 
-        The gap between path and ground is sampled at a twentieth of the survey spacing
-        along x (finer than any crest the fitted line can have), in growing chunks until it
-        turns negative. Then bisection.
-        """
 
-        def gap(t):
-            return z0 + vz * t - 0.5 * gravity * t * t - self.height(x0 + vx * t)
+def first_level_point(ground, start: float) -> float:
+    """Arc length of the foot of a smooth reading: the first point at or beyond ``start`` where the
+    slope reaches 0, not inside a wiggle (:func:`.survey.level_point`); the last point if there is none."""
+    grid = np.linspace(start, ground.length, max(2, int(NODES * (ground.length - start) / ground.length) + 2))
+    slope = ground.slope(grid)
+    level = (slope <= 0.0) & np.concatenate(([True], slope[:-1] > 0.0))  # a curve's level points are true
+    x, z = ground.position(grid)
+    index = level_point(x, z, level, float(x[0]))
+    if index is None:
+        return ground.length
+    if index == 0:
+        return float(start)
+    low, high = grid[index - 1], grid[index]
+    for _ in range(60):  # bisection: the slope reaches 0 in (low, high]
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if ground.slope(middle) > 0.0 else (low, middle)
+    return float(high)
 
-        spacing = float(np.min(np.diff(self.x))) / 20.0
-        step = spacing / abs(vx) if vx != 0.0 else max(abs(vz), 1.0) / gravity / 100.0
-        start = 0.0
-        while True:
-            times = start + step * np.arange(1, 4097)
-            values = gap(times)
-            below = np.flatnonzero(values < 0.0)
-            if below.size:
-                index = int(below[0])
-                low, high = (times[index - 1] if index else start), times[index]
-                break
-            start, step = times[-1], step * 2.0
-        for _ in range(80):
-            middle = 0.5 * (low + high)
-            low, high = (middle, high) if gap(middle) >= 0.0 else (low, middle)
-        return float(high)
+
+def landing_time(ground, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float:
+    """Time [s] of the first meeting of the path ``(x0 + vx t, z0 + vz t − g t²/2)`` with a smooth reading.
+
+    The gap between path and ground is sampled at a twentieth of the survey spacing
+    along x (finer than any crest the fitted line can have), in growing chunks until it
+    turns negative. Then bisection.
+    """
+
+    def gap(t):
+        return z0 + vz * t - 0.5 * gravity * t * t - ground.height(x0 + vx * t)
+
+    spacing = float(np.min(np.diff(ground.x))) / 20.0
+    step = spacing / abs(vx) if vx != 0.0 else max(abs(vz), 1.0) / gravity / 100.0
+    start = 0.0
+    while True:
+        times = start + step * np.arange(1, 4097)
+        values = gap(times)
+        below = np.flatnonzero(values < 0.0)
+        if below.size:
+            index = int(below[0])
+            low, high = (times[index - 1] if index else start), times[index]
+            break
+        start, step = times[-1], step * 2.0
+    for _ in range(80):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if gap(middle) >= 0.0 else (low, middle)
+    return float(high)
 
 
 def release_at(ground, x: float) -> float:

@@ -13,7 +13,7 @@ import numpy as np
 
 from .curvature import Event
 from .lanes import RunoutLanes
-from .survey import SAME_POINT
+from .survey import COLLINEAR_TURN, SAME_POINT
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,14 @@ def corner_turn(before, after, direction):
     """How much the slope seen in ``direction`` falls through a corner with ground slopes ``before``
     and ``after`` [rad] (+x convention) on the sides it comes from and goes to: > 0 concave."""
     return direction * (before - after)
+
+
+def is_convex(turn):
+    """Whether a corner turning the slope seen by ``turn`` [rad] (:func:`corner_turn`) is convex: a moving
+    block takes off there. A turn of less than :data:`~.survey.COLLINEAR_TURN` is none (a spline
+    through the points of a plain is level to 1e-13 either way at the survey's end: a take-off there
+    was a flight of no length)."""
+    return np.asarray(turn) < -COLLINEAR_TURN
 
 
 def concave_factor(turn, mu, curved):
@@ -127,6 +135,6 @@ class Corners(Event):
         after = np.where(direction > 0, self.right[index], self.left[index])
         turn, curved = corner_turn(before, after, direction), self.curved[lanes]
         notch = is_notch(before, after, direction)
-        ended = self.ending[index] | (index == self.foot[lanes]) | notch | (curved & (turn < 0.0))
+        ended = self.ending[index] | (index == self.foot[lanes]) | notch | (curved & is_convex(turn))
         self.ahead[lanes] = np.where(ended, index, index + direction.astype(int))
         return y, np.where(ended, yp, yp * concave_factor(turn, self.mu[lanes], curved)), ended

@@ -29,7 +29,8 @@ import math
 
 import numpy as np
 
-from .profile_events import concave_factor, corner_turn, is_notch
+from .joined import JoinedGround
+from .profile_events import concave_factor, corner_turn, is_convex, is_notch
 from .profile_motion import V_NOTCH_CLIMB, _after, _fly, _guarded, _stop, solve_profiles
 from .profile_tables import BLOCK_NODES, legendre, table_of
 from .runout import Problem
@@ -58,6 +59,7 @@ def solve_profiles_exact(problems) -> list:
             results[index] = ValueError(
                 f"--method exact on a profile needs Coulomb friction, not {problem.friction.law}: use the integrator"
             )
+
         else:
             solvable.append(index)
     runs = solve_profiles([problems[index] for index in solvable], phase=exact_phase, method="exact")
@@ -94,7 +96,6 @@ def exact_phase(active, settings=None, record=False) -> None:
 
 
 def _group_phase(ground, lanes) -> None:
-    table = table_of(ground)
     s0 = np.array([lane.s for lane in lanes])
     v0 = np.array([lane.speed for lane in lanes])
     d = np.array([lane.direction for lane in lanes])
@@ -102,11 +103,11 @@ def _group_phase(ground, lanes) -> None:
     g = np.array([lane.problem.gravity for lane in lanes])
     curved = np.array([lane.problem.curvature for lane in lanes])
     end, at_foot = _window(ground, lanes, s0, d, curved)
-    solve = _plane_legs if table.planes else _spline_legs
-    kind, s_event, speed, duration, peaks = solve(table, s0, v0, d, mu, g, curved, end)
+    kind, s_event, speed, duration, peaks = _legs(ground, s0, v0, d, mu, g, curved, end)
     x, z = ground.position(s_event)  # where a stop rests or turns back: for all lanes at once
     slope = ground.slope(s_event, d)
-    at_once = table.planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
+    planes = ground.reading == "polyline"
+    at_once = planes & (kind == _END) & ~at_foot  # corners of planes: their rules for all lanes at once
     events = np.where(at_once, "", np.where(kind == _LIFT, "lift-off", np.where(at_foot, "foot", "corner")))
     speed = np.where(kind == _STOP, 0.0, speed)
     time = np.array([lane.time for lane in lanes]) + duration
@@ -139,6 +140,29 @@ def _group_phase(ground, lanes) -> None:
         _group_phase(ground, going)
 
 
+def _legs(ground, s0, v0, d, mu, g, curved, end):
+    """Each lane's leg from ``s0`` to its event before ``end``: on planes or a spline by its tables; on
+    smooth pieces joined at breaks (every break a leg's end, :func:`_window`), by the tables of the
+    piece ahead, in its own arc length."""
+    if not isinstance(ground, JoinedGround):
+        table = table_of(ground)
+        return (_plane_legs if table.planes else _spline_legs)(table, s0, v0, d, mu, g, curved, end)
+    kind, (s_event, speed, duration) = np.empty(s0.size, dtype=int), np.empty((3, s0.size))
+    peaks = {name: np.empty(s0.size) for name in PEAKS}
+    piece_of, _ = ground.piece_at(s0, d)
+    for number, piece in enumerate(ground.pieces):
+        rows = np.flatnonzero(piece_of == number)
+        if not rows.size:
+            continue
+        offset, length = ground.offsets[number], piece.length
+        start, stop = (np.clip(values[rows] - offset, 0.0, length) for values in (s0, end))
+        found = _spline_legs(table_of(piece), start, v0[rows], d[rows], mu[rows], g[rows], curved[rows], stop)
+        kind[rows], s_event[rows], speed[rows], duration[rows] = found[0], found[1] + offset, found[2], found[3]
+        for name in PEAKS:
+            peaks[name][rows] = found[4][name]
+    return kind, s_event, speed, duration, peaks
+
+
 def _corners(lanes) -> None:
     """The corners of planes the lanes have reached, by :func:`.profile_motion._corner`'s rules for all
     of them at once: the foot recorded, a take-off at a convex corner (its flight by :func:`_flights`,
@@ -158,7 +182,7 @@ def _corners(lanes) -> None:
     speed = np.array([lane.speed for lane in lanes])
     curved = np.array([lane.problem.curvature for lane in lanes])
     mu = np.array([lane.problem.friction.mu for lane in lanes])
-    flying = curved & (turn < 0.0) & (speed > 0.0)
+    flying = curved & is_convex(turn) & (speed > 0.0)
     kept = speed * concave_factor(turn, mu, curved)
     climb = kept * kept / (2.0 * np.array([lane.problem.gravity for lane in lanes])
                            * (np.sin(-d * after) + mu * np.cos(d * after)))  # fmt: skip
@@ -252,8 +276,9 @@ def _window(ground, lanes, s0, d, curved):
     tolerance = SAME_POINT * max(ground.length, 1.0)
     ends = np.zeros(corners.size, dtype=bool)
     ends[[0, -1]] = True
+    ends |= isinstance(ground, JoinedGround)  # each piece its own tables: every break ends a leg
     notch = (left > 0.0) & (right < 0.0)
-    convex = left < right
+    convex = is_convex(left - right)  # either way
     end = np.empty(s0.size)
     for flag in (True, False):
         mask = ends | notch | (convex & flag)

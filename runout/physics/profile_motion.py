@@ -37,7 +37,7 @@ import numpy as np
 
 from .curvature import Halt, Reach, Settings, integrate
 from .lanes import MixedLaws, RunoutLanes, grouped
-from .profile_events import Corners, LiftOff, concave_factor, corner_turn, is_notch
+from .profile_events import Corners, LiftOff, concave_factor, corner_turn, is_convex, is_notch
 from .profile_runout import GroundPhase, ProfileRunout
 from .profile_track import ProfileLanes, ProfileTrack
 from .runout import IntegrationFailure, Problem, Runout, at_rest
@@ -263,7 +263,7 @@ def _corner(lane: Lane) -> None:
     lane.offer_reach(*_point(lane))
     if lane.v_foot is None and direction > 0 and abs(lane.s - lane.track.foot) <= SAME_POINT * max(ground.length, 1.0):
         lane.v_foot, lane.t_foot = lane.speed, lane.time  # the speed on arrival at the foot
-    if lane.problem.curvature and turn < 0.0 and lane.speed > 0.0:  # a convex corner: it takes off
+    if lane.problem.curvature and is_convex(turn) and lane.speed > 0.0:  # a convex corner: it takes off
         _fly(lane, before)
         return
     lane.speed *= float(concave_factor(turn, law.mu, lane.problem.curvature))

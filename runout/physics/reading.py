@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from .joined import JoinedGround
 from .polyline import PolylineGround
 from .profile import SplineGround
 from .survey import (
@@ -56,6 +57,12 @@ RINGING = 0.1
 NEIGHBOURS = 3
 #: The smoothings [m] tried, tenfold from 1 µm, for exact points a spline through them would ring on.
 UNRINGING = tuple(10.0**power for power in range(-6, 0))
+#: Exact points break where they turn by this many times the points about them ...
+BREAK_CONTRAST = 10.0
+#: ... (the median turn of this many points either side) ...
+BREAK_WINDOW = 5
+#: ... and by more than this [rad]: 1°.
+BREAK_TURN = math.radians(1.0)
 
 
 class ReadingError(ValueError):
@@ -90,7 +97,8 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     noise = smoothing_for(x, z, noise_floor)
     if not is_noisy(x, z, noise) or (not external_noise and is_rounding(z, noise_level(x, z))):
         if not is_exact_plane_wise(x, z):
-            return checked(without_ringing(x, z, noise), band)
+            cuts = sharp_breaks(x, z)
+            return checked(joined(x, z, cuts, noise) if cuts.size else without_ringing(x, z, noise), band)
         return to_their_rounding(x, z)
     if x.size <= MOST_FITTED:
         fitted = planes(x, z, noise, checked=False)
@@ -135,6 +143,39 @@ def without_ringing(x, z, smoothing: float) -> SplineGround:
         if not np.any((curvature * about < 0.0) & (np.abs(curvature) > RINGING * sharpest)):
             return ground
     return ground
+
+
+def sharp_breaks(x, z) -> np.ndarray:
+    """Indices of the points where dense exact points of a curve break: they turn by more than
+    :data:`BREAK_CONTRAST` times the median turn of the :data:`BREAK_WINDOW` points either side, by
+    more than :data:`BREAK_TURN`, and by more than twice what the heights' rounding can turn them
+    (2 step/h at a point). A curve turns alike from point to point, however coarsely sampled, and
+    so does one run tangent into a plane; a break of slope between two points shares its turn
+    between both, which are then breaks with the short plane between them."""
+    turn = np.abs(turns(x, z))
+    if turn.size < 2 * BREAK_WINDOW + 1:
+        return np.empty(0, dtype=int)
+    windows = np.lib.stride_tricks.sliding_window_view(np.pad(turn, BREAK_WINDOW, mode="edge"), 2 * BREAK_WINDOW + 1)
+    around = np.median(np.delete(windows, BREAK_WINDOW, axis=1), axis=1)
+    steps = np.diff(x)
+    rounding = 4.0 * height_step(z) / np.minimum(steps[:-1], steps[1:])
+    sharp = (turn > BREAK_CONTRAST * around) & (turn > BREAK_TURN) & (turn > rounding)
+    return np.flatnonzero(sharp) + 1
+
+
+def joined(x, z, cuts, smoothing: float) -> JoinedGround:
+    """Dense exact points with breaks of slope at ``cuts`` as the smooth pieces between the breaks
+    (:class:`~.joined.JoinedGround`), each a spline at ``smoothing`` [m]; a run of fewer than 4
+    points as the planes between its points. (A piece has no break to ring at; unringing it by its
+    own sharpest bend, the heights' rounding, smoothed a crest rounded to 1 cm by 0.1 m.)"""
+    bounds = [0, *(int(cut) for cut in cuts), x.size - 1]
+    kept = set(bounds)
+    for first, last in zip(bounds[:-1], bounds[1:]):
+        if last - first < 3:
+            kept.update(range(first, last + 1))
+    bounds = sorted(kept)
+    smoothings = tuple(0.0 if last - first < 3 else smoothing for first, last in zip(bounds[:-1], bounds[1:]))
+    return JoinedGround(x, z, tuple(bounds[1:-1]), smoothings)
 
 
 def has_sharp_break(x, z, vertex_x, vertex_z, noise: float) -> bool:
