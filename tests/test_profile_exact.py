@@ -312,3 +312,31 @@ def test_a_parabola_into_a_plane_into_a_plain_joined_agrees_with_the_integrator_
     integrated = runout.simulate(case, tol=TIGHT.tolerance)
     assert_same_motion(exact, integrated, scale=400.0)
     assert_allclose(exact.v_foot, integrated.v_foot, rtol=RTOL)
+
+
+def test_a_start_on_a_slope_just_steeper_than_the_friction_angle_takes_the_time_it_takes():
+    """Released on a crest where the slope (5.74°) just exceeds atan µ (5.71°), the block's small
+    acceleration grows tenfold within a block of the ground: ∫ ds / v there has a singularity close
+    beside the span, and 12 nodes after the cubic substitution put the lift-off 1.4e-4 s (8e-6) late,
+    against scipy on the same reading (18.12901754 s) and the integrator."""
+    from scipy.integrate import solve_ivp
+    from test_reading import _hump_then_face_then_plain, profile_case
+
+    points, _ = _hump_then_face_then_plain()
+    case = profile_case(points[points[:, 0] <= 60.0], release={"x": 5.0}, friction={"mu": 0.1})
+    ground, g = case.problem.track.ground, 9.81
+
+    def rate(t, state):
+        slope, curvature = (float(value) for value in ground.geometry(state[0]))
+        return [state[1], g * math.sin(slope) - 0.1 * (g * math.cos(slope) + curvature * state[1] ** 2)]
+
+    def lift(t, state):
+        slope, curvature = (float(value) for value in ground.geometry(state[0]))
+        return g * math.cos(slope) + curvature * state[1] ** 2
+
+    lift.terminal, lift.direction = True, -1
+    start = [case.problem.track.release, 0.0]
+    scipy = solve_ivp(rate, (0.0, 40.0), start, method="DOP853", rtol=1e-13, atol=1e-13, events=lift).t_events[0][0]
+    exact = runout.simulate(case, method="exact").flights[0]["takeoff"]["t"]
+    assert exact == pytest.approx(scipy, rel=1e-8)
+    assert exact == pytest.approx(runout.simulate(case, tol=TIGHT.tolerance).flights[0]["takeoff"]["t"], rel=1e-8)

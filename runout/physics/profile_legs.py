@@ -42,6 +42,10 @@ ROOT_STEPS = 16
 PEAK_STEPS = 2
 #: Gauss–Legendre nodes on each end of a leg (over one to two blocks), after the cubic substitution.
 END_NODES = 12
+#: At a rest where v² / distance grows by more than this across an end's span, the span is graded ...
+GRADED = 2.0
+#: ... into this many spans, each a quarter of the next, towards the rest.
+GRADED_SPANS = 6
 
 _STOP, _LIFT, _END = 0, 1, 2
 #: The peaks a leg offers its lane.
@@ -602,29 +606,63 @@ def _time_and_peaks(lanes: _Spline, s_event, stopped):
     total = np.zeros(count)
     best, place = np.full((3, count), -np.inf), lanes.s0.copy() * np.ones((3, 1))  # v², N/W, N/(W cos β)
 
-    def offer(values, positions, valid):
+    def offer(values, positions, valid, among=rows):
+        """The best of ``values`` (each lanes × nodes, of the lanes ``among``) where ``valid``, kept if better."""
+        here = np.arange(among.size)
         for row, value in enumerate(values):
             value = np.where(valid, value, -np.inf)
             column = np.argmax(value, axis=1)
-            better = value[rows, column] > best[row]
-            best[row] = np.where(better, value[rows, column], best[row])
-            place[row] = np.where(better, positions[rows, column], place[row])
+            better = value[here, column] > best[row, among]
+            best[row, among] = np.where(better, value[here, column], best[row, among])
+            place[row, among] = np.where(better, positions[here, column], place[row, among])
+
+    def state_at(s, among=rows):
+        """v², N/W and N/(W cos β) at ``s`` (lanes × nodes) of the lanes ``among``; near a stop, W from the
+        stop, where it is 0."""
+        part = lanes if among is rows else lanes.take(among)
+        J = part.J(s, exact=False)
+        near = stopped[among, None] & (part.d[:, None] * (s_event[among, None] - s) < 4.0 * table.step)
+        W = np.where(near, J - J_event[among, None], J - part.J0[:, None])
+        return part.state_with(s, np.where(near, 0.0, part.W0[:, None]) + 2.0 * part.g[:, None] * W)
+
+    def graded(among, point, extent):
+        """``∫ ds / v`` from a rest at ``point`` over ``extent`` (signed) of the lanes ``among``, on spans
+        graded fourfold towards the rest (:data:`GRADED_SPANS`; the cubic substitution on the first)."""
+        ends = 4.0 ** -np.arange(GRADED_SPANS - 1, -1, -1.0)
+        starts = np.concatenate(([0.0], ends[:-1]))
+        u = np.concatenate((ends[0] * sigma * sigma * (3.0 - 2.0 * sigma),
+                            (starts[1:, None] + (ends - starts)[1:, None] * sigma).ravel()))  # fmt: skip
+        w = np.concatenate((ends[0] * 6.0 * sigma * (1.0 - sigma) * weights,
+                            ((ends - starts)[1:, None] * weights).ravel()))  # fmt: skip
+        s = point[:, None] + extent[:, None] * u
+        v2, normal, amplification = state_at(s, among)
+        offer((v2, normal, amplification), s, np.ones(s.shape, dtype=bool), among)
+        return _in_order(np.abs(extent)[:, None] * w / np.sqrt(v2))
 
     # each end over one to two blocks (the whole leg where it is shorter), a square-root end removed
     sigma, weights = legendre(END_NODES)
     ends = ((low, np.where(split, edges[np.clip(first, 0, edges.size - 1)], high)),
             (np.where(split, edges[np.clip(last, 0, edges.size - 1)], high), high))  # fmt: skip
     J_event = lanes.J(s_event)
+    from_rest = lanes.W0 == 0.0
     for a, b in ends:
-        span = (b - a)[:, None]
-        s = a[:, None] + span * sigma * sigma * (3.0 - 2.0 * sigma)
-        J = lanes.J(s, exact=False)
-        near = stopped[:, None] & (lanes.d[:, None] * (s_event[:, None] - s) < 4.0 * table.step)
-        W = np.where(near, J - J_event[:, None], J - lanes.J0[:, None])  # near a stop, W from the stop, where it is 0
-        W = np.where(near, 0.0, lanes.W0[:, None]) + 2.0 * lanes.g[:, None] * W
-        v2, normal, amplification = lanes.state_with(s, W)
-        total += np.sum(np.where(span > 0.0, 6.0 * span * sigma * (1.0 - sigma) * weights / np.sqrt(v2), 0.0), axis=1)
-        offer((v2, normal, amplification), s, span > 0.0)
+        span = b - a
+        s = a[:, None] + span[:, None] * sigma * sigma * (3.0 - 2.0 * sigma)
+        v2, normal, amplification = state_at(s)
+        time = np.sum(np.where(span[:, None] > 0.0, 6.0 * span[:, None] * sigma * (1.0 - sigma) * weights
+                               / np.sqrt(v2), 0.0), axis=1)  # fmt: skip
+        offer((v2, normal, amplification), s, span[:, None] > 0.0)
+        # a rest (a start from rest, a stop) at an end where v² grows far from linearly with the distance
+        # from it across the span (a slope a little steeper than atan µ: its small acceleration grows
+        # tenfold): ∫ ds / v has a singularity close beside the span, and 12 nodes missed 1e-5 of it
+        at_a = np.where(lanes.d > 0, from_rest & (lanes.s0 == a), stopped & (s_event == a))
+        at_b = np.where(lanes.d > 0, stopped & (s_event == b), from_rest & (lanes.s0 == b))
+        for rest, point, sign, near, far in ((at_a, a, 1.0, 0, -1), (at_b, b, -1.0, -1, 0)):
+            rate = v2 / np.maximum(np.abs(s - point[:, None]), 1e-300)
+            slow = np.flatnonzero(rest & (span > 0.0) & (rate[:, far] > GRADED * rate[:, near]))
+            if slow.size:
+                time[slow] = graded(slow, point[slow], sign * span[slow])
+        total += time
     # the blocks between, on their shared Gauss nodes: the columns of the lanes' runs of them
     counts = np.where(split, last - first, 0)
     if counts.any():
