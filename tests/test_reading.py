@@ -13,6 +13,7 @@ from sparse_surveys import BY_NAME
 
 import runout
 from runout.physics import profile_motion
+from runout.physics.reading import MOST_FITTED
 from runout.physics.survey import fit_planes
 
 CHUTE = BY_NAME["chute, lip and wall"]
@@ -169,6 +170,24 @@ def test_a_noisy_lidar_profile_of_planes_stops_where_the_planes_do(seed):
     assert result.stop[0] == pytest.approx(run_survey(CHUTE)["stop"]["x"], abs=6.0)
     (flight,) = [flight for flight in result.flights if flight["landing"]["v_normal"] > 0.5]
     assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=2.5)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_more_noisy_points_of_planes_than_planes_are_fitted_to_are_fitted_on_their_means(seed):
+    """The chute every 0.1 m in 0.1 m of noise, 7,801 points: too many to fit planes to (O(n²)), they
+    were smoothed, and the spline left the survey by 0.9 m (refused, exit 1; on a new user's cliff,
+    bench and fan it did not, and its curvature threw the block off 15 times and 47 m too far). Fitted
+    on the means of pairs (σ/√2), they are its planes: the stop within 0.41 m over these seeds."""
+    x, z = dense(CHUTE, spacing=0.1)
+    noisy = z + np.random.default_rng(seed).normal(0.0, 0.1, x.size)
+    case = profile_case(np.column_stack((x, noisy)), release=CHUTE["release"], friction=CHUTE["friction"])
+    ground = case.problem.track.ground
+    assert x.size > MOST_FITTED and ground.reading == "polyline" and ground.fitted
+    assert ground.x[[0, -1]].tolist() == [x[0], x[-1]]  # the end planes taken to the survey's ends
+    result = runout.simulate(case)
+    assert result.stop[0] == pytest.approx(run_survey(CHUTE)["stop"]["x"], abs=2.0)
+    (flight,) = [flight for flight in result.flights if flight["landing"]["v_normal"] > 0.5]
+    assert flight["takeoff"]["x"] == pytest.approx(200.0, abs=1.0)
 
 
 def test_a_smooth_reading_that_leaves_a_sparse_survey_is_refused():

@@ -47,7 +47,7 @@ BAND, BAND_SMOOTHINGS = 0.5, 5.0
 SHARP = 25.0
 #: Points scatter by their rounding (step/√12), no more, up to this factor.
 ROUNDING_NOISE = 1.5
-#: Most points planes are fitted to by default (the fit takes O(n²)); more are smoothed.
+#: Most points planes are fitted to (the fit takes O(n²)); more are averaged in runs down to this many first.
 MOST_FITTED = 5000
 #: Planes fitted to points may leave them by this many times the smoothing (RMS) at most.
 FITTED_MISFIT = 2.0
@@ -100,10 +100,9 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
             cuts = sharp_breaks(x, z)
             return checked(joined(x, z, cuts, noise) if cuts.size else without_ringing(x, z, noise), band)
         return to_their_rounding(x, z)
-    if x.size <= MOST_FITTED:
-        fitted = planes(x, z, noise, checked=False)
-        if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(x, z, fitted.x, fitted.z, noise):
-            return fitted
+    fitted = planes(x, z, noise, checked=False)
+    if x.size >= PLANE_POINTS * (fitted.x.size - 1) and has_sharp_break(x, z, fitted.x, fitted.z, noise):
+        return fitted
     return checked(SplineGround(x, z, noise), band)
 
 
@@ -207,7 +206,7 @@ def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:
     x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
     if smoothing == 0.0:
         return PolylineGround(x, z)
-    fitted = PolylineGround(*fit_planes(x, z, smoothing), survey=(x, z), fitted=True)
+    fitted = PolylineGround(*fitted_vertices(x, z, smoothing), survey=(x, z), fitted=True)
     if checked and fitted.smoothing_rms > FITTED_MISFIT * smoothing:
         raise ReadingError(
             f"planes fitted to these {x.size} points leave them by {fitted.smoothing_rms:.3g} m RMS, more than"
@@ -215,6 +214,25 @@ def planes(x, z, smoothing: float, checked: bool = True) -> PolylineGround:
             " at that smoothing; give smoothing 0 to read planes between the points, or more smoothing"
         )
     return fitted
+
+
+def fitted_vertices(x, z, noise: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`.survey.fit_planes` of the points; of more than :data:`MOST_FITTED`, of the means of
+    runs of k of them (as few k as bring them to that; their noise σ/√k), the end planes taken to
+    the first and last points (the fit takes O(n²): 10,000 points of planes every 0.1 m in 0.1 m of
+    noise were smoothed instead, and the spline's curvature threw the block 47 m too far)."""
+    k = -(-x.size // MOST_FITTED)
+    if k == 1:
+        return fit_planes(x, z, noise)
+    starts = np.arange(0, x.size, k)
+    counts = np.diff(np.append(starts, x.size))
+    vertex_x, vertex_z = fit_planes(np.add.reduceat(x, starts) / counts, np.add.reduceat(z, starts) / counts,
+                                    noise / math.sqrt(k))  # fmt: skip
+    for end, inner in ((0, 1), (-1, -2)):  # the end planes to the survey's ends
+        gradient = (vertex_z[inner] - vertex_z[end]) / (vertex_x[inner] - vertex_x[end])
+        vertex_z[end] += gradient * (x[end] - vertex_x[end])
+        vertex_x[end] = x[end]
+    return vertex_x, vertex_z
 
 
 def checked(ground: SplineGround, band=None, sparse: bool = False) -> SplineGround:
