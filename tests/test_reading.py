@@ -826,3 +826,17 @@ def test_a_smooth_reading_ending_on_a_plain_is_no_take_off_at_its_last_point(met
     result = runout.simulate(case, method=method)
     assert result.ran_past_profile
     assert all(flight["landing"]["x"] - flight["takeoff"]["x"] > 1.0 for flight in result.flights)
+
+
+def test_a_bench_between_two_faces_of_a_joined_reading_is_no_foot():
+    """A crest onto a face into a 10 m bench, then a 20 m drop into the plain: the break into the bench
+    is level ground, but the ground falls 20 m beyond it, a wiggle of the slope (the foot's rule, as a
+    polyline's): the foot is the break into the plain."""
+    x = np.arange(0.0, 200.0 + 0.25, 0.5)
+    z = np.where(x <= 30.0, 60.0 - 0.02 * x**2, 42.0 - 1.2 * (x - 30.0))
+    z = np.where(x >= 40.0, 30.0, z)  # the bench from x = 40
+    z = np.where(x >= 50.0, np.maximum(30.0 - 1.0 * (x - 50.0), 10.0), z)  # the drop to the plain at x = 70
+    case = profile_case(np.column_stack((x, z)), release={"x": 5.0}, friction={"mu": 0.3})
+    assert type(case.problem.track.ground).__name__ == "JoinedGround"
+    track = case.problem.track
+    assert [float(value) for value in track.ground.position(track.foot)] == pytest.approx([70.0, 10.0], abs=1e-9)

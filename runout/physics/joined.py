@@ -22,7 +22,7 @@ from functools import cached_property
 import numpy as np
 
 from .profile import SplineGround, first_level_point, landing_time
-from .survey import LEVEL_SLOPE, SAME_POINT, MadeFromInputs, check_points, next_corner
+from .survey import LEVEL_SLOPE, SAME_POINT, WIGGLE_REACH, MadeFromInputs, check_points, level_point, next_corner
 
 
 @dataclass(frozen=True, eq=False)
@@ -226,7 +226,11 @@ class JoinedGround(MadeFromInputs):
         foot = first_level_point(self, start)
         before, after = self.corner_slopes
         into_level = (self.corners >= start) & (self.corners < foot) & (before > LEVEL_SLOPE) & (after <= LEVEL_SLOPE)
-        return float(self.corners[into_level][0]) if into_level.any() else foot
+        for corner in self.corners[into_level]:  # the first that is no wiggle of the slope (level_point's rule)
+            x = float(self.position(corner)[0]) + np.linspace(0.0, WIGGLE_REACH, 201)
+            if level_point(x, self.height(x), np.arange(x.size) == 0, float(x[0])) == 0:
+                return float(corner)
+        return foot
 
     def landing_time(self, x0: float, z0: float, vx: float, vz: float, gravity: float) -> float:
         """The landing of a flight (:func:`.profile.landing_time`)."""
