@@ -135,7 +135,7 @@ def _ground_label(track) -> str:
     if ground is None:
         return "track"
     if ground.reading == "smooth":
-        return "ground (smoothing spline)"
+        return "ground (splines joined at breaks)" if getattr(ground, "cuts", ()) else "ground (smoothing spline)"
     return "ground (planes fitted)" if ground.fitted else "ground (planes between the points)"
 
 

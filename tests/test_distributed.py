@@ -214,19 +214,24 @@ def test_an_unreachable_scheduler_is_a_usage_error_within_seconds():
         assert "is not a scheduler address" in result.stderr
 
 
+def _answer_as_a_web_server(server):
+    """Answer every connection to ``server`` as a web server would, until the test closes it."""
+    while True:
+        try:
+            connection, _ = server.accept()
+        except OSError:  # closed
+            return
+        connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
+        connection.close()
+
+
 def test_a_web_server_at_the_address_is_no_scheduler():
     """The dashboard's port instead of the scheduler's: what a web server answers was read as a
     frame of 3 EiB (MemoryError), an internal error with exit 1."""
     import threading
 
-    def answer(server):
-        while True:
-            connection, _ = server.accept()
-            connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
-            connection.close()
-
     with socket.create_server(("127.0.0.1", 0)) as server:
-        threading.Thread(target=answer, args=(server,), daemon=True).start()
+        threading.Thread(target=_answer_as_a_web_server, args=(server,), daemon=True).start()
         address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
         result = invoke("simulate", SPIRAL, "--dask", address)
     assert result.exit_code == 2
@@ -439,15 +444,9 @@ def test_a_client_that_fails_to_start_leaves_nothing_to_close_later(monkeypatch)
 
     from runout import distributed as workers
 
-    def answer(server):
-        while True:
-            connection, _ = server.accept()
-            connection.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
-            connection.close()
-
     monkeypatch.setattr(workers, "_refuse_if_silent", lambda address, timeout: None)
     with socket.create_server(("127.0.0.1", 0)) as server:
-        threading.Thread(target=answer, args=(server,), daemon=True).start()
+        threading.Thread(target=_answer_as_a_web_server, args=(server,), daemon=True).start()
         gc.disable()  # as between two of the collector's runs
         try:
             before = {id(item) for item in gc.get_objects() if isinstance(item, distributed.Client)}  # others' clients
