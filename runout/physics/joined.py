@@ -120,6 +120,9 @@ class JoinedGround(MadeFromInputs):
 
     def _each(self, index, values, method):
         """``method(piece, values)`` of the values on each piece, put together (arrays of the shape of ``index``)."""
+        if index.ndim == 0:  # one value (a lane's position, a flight's gap): its piece's method, no masks
+            found = method(self.pieces[int(index)], values)
+            return found if isinstance(found, tuple) else (found,)
         results = None
         for number, piece in enumerate(self.pieces):
             mine = index == number
