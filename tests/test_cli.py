@@ -132,6 +132,16 @@ def test_a_decimal_comma_in_braces_is_named_as_the_likely_cause(tmp_path):
     )
 
 
+@pytest.mark.parametrize("written", ["mu: 0,3", 'mu: "0,3"'])
+def test_a_decimal_comma_in_a_block_mapping_is_named_too(tmp_path, written):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"track: {{profile: {{points: [[0, 50], [60, 0]]}}}}\nrelease: {{x: 0}}\nfriction:\n  {written}\n")
+    result = CliRunner().invoke(main, ["simulate", str(bad)])
+    assert result.exit_code == 1
+    expected = "friction.mu: must be a number, got '0,3' (a decimal comma? write 0.3)"
+    assert result.stderr == f"error: {bad}: document 1: {expected}\n"
+
+
 def test_usage_error_is_exit_2():
     result = CliRunner().invoke(main, ["simulate", example("planar-incline.yaml"), "--format", "xml"])
     assert result.exit_code == 2

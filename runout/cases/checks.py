@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 
@@ -58,7 +59,9 @@ def number(mapping, key: str, where: str, *, low=None, high=None, low_open=False
     full = f"{where}.{key}".lstrip(".")
     value = mapping[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise Invalid(full, f"must be a number, got {show(value)}")
+        comma = isinstance(value, str) and re.fullmatch(r"\s*[+-]?\d*,\d+\s*", value)
+        hint = f" (a decimal comma? write {value.strip().replace(',', '.')})" if comma else ""
+        raise Invalid(full, f"must be a number, got {show(value)}{hint}")
     value = float(value)
     if not math.isfinite(value):
         raise Invalid(full, f"must be a finite number, got {value}")
