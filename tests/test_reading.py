@@ -705,13 +705,13 @@ def test_a_curve_surveyed_every_two_decimetres_to_a_centimetre_is_a_curve():
 HUMP_RADIUS, FACE_DEG, FACE_FOOT_X = 50.0, 70.0, 89.5
 
 
-def _hump_then_face_then_plain(spacing=0.25):
+def _hump_then_face_then_plain(spacing=0.25, foot_x=FACE_FOOT_X):
     """A circular crest (radius 50 m, its top at x = 0), its tangent plane at 70° down to x = 89.5 (a
     sample), then a level plain: the crest and the face meet with no break, the face and the plain
     at a sharp one (a new user's case)."""
     radius, face = HUMP_RADIUS, math.radians(FACE_DEG)
     x_tangent, z_tangent = radius * math.sin(face), radius * math.cos(face) - radius
-    z_foot = z_tangent - math.tan(face) * (FACE_FOOT_X - x_tangent)
+    z_foot = z_tangent - math.tan(face) * (foot_x - x_tangent)
     x = np.arange(0.0, 300.0 + spacing / 2, spacing)
     on_crest = x <= x_tangent
     z = np.where(on_crest, np.sqrt(radius**2 - np.minimum(x, radius) ** 2) - radius,
@@ -730,12 +730,16 @@ def _flight_onto_the_face(x0, z0, vx, vz, g=9.81):
     return x, z0 + vz * t - 0.5 * g * t * t, vx * math.cos(face) - vz_land * math.sin(face)
 
 
-def test_a_crest_onto_a_face_into_a_plain_frictionless_flies_once_as_the_closed_forms_say():
+@pytest.mark.parametrize("foot_x", [FACE_FOOT_X, 89.6])
+def test_a_crest_onto_a_face_into_a_plain_frictionless_flies_once_as_the_closed_forms_say(foot_x):
     """From the crest's top, frictionless: lift-off where cos θ = 2/3 at v² = 2gR/3 (SPEC's check),
     one flight onto the face, down it to the plain at the speed energy gives. Read as one spline, the
-    points rang at the break into the plain: two invented flights, one 106 m along the plain (N/W 907)."""
+    points rang at the break into the plain: two invented flights, one 106 m along the plain (N/W 907).
+    A break between two samples (89.6) is where the face and the plain, extended, meet: the foot there
+    (at the samples, the chord between them was a plane of its own, and a face into a plain arrived at
+    the foot 6 % slow, a new user's case)."""
     g, radius = 9.81, HUMP_RADIUS
-    points, (_, _, z_foot) = _hump_then_face_then_plain()
+    points, (_, _, z_foot) = _hump_then_face_then_plain(foot_x=foot_x)
     case = profile_case(points, release={"x": 0.0, "v0": 0.01}, friction={"mu": 0.0})
     result = runout.simulate(case)
     assert result.reading == "smooth"
@@ -748,7 +752,7 @@ def test_a_crest_onto_a_face_into_a_plain_frictionless_flies_once_as_the_closed_
     x_land, z_land, along = _flight_onto_the_face(x0, z0, v_off * math.cos(theta), -v_off * math.sin(theta))
     assert flight["landing"]["x"] == pytest.approx(x_land, abs=5e-3)
     assert result.v_foot == pytest.approx(math.sqrt(along**2 + 2.0 * g * (z_land - z_foot)), rel=1e-4)
-    assert result.foot == pytest.approx((FACE_FOOT_X, z_foot), abs=1e-9)
+    assert result.foot == pytest.approx((foot_x, z_foot), abs=1e-9)
     assert result.motion == "unbounded"
     assert result.peak_N_over_W == pytest.approx(1.0, abs=1e-6)  # on the plain; below 1 on the crest
 

@@ -33,6 +33,7 @@ class JoinedGround(MadeFromInputs):
     z: np.ndarray  #: surveyed heights [m]
     cuts: tuple  #: indices of the points at the breaks of slope (interior points, increasing)
     smoothings: tuple  #: the RMS misfit allowed [m] of each piece's spline
+    survey_points: tuple | None = None  #: the surveyed (x, z), where vertices were added between them; None: x, z
 
     reading = "smooth"
     curved = True  #: curvature on the pieces: the block may leave the ground on a crest
@@ -46,7 +47,8 @@ class JoinedGround(MadeFromInputs):
 
     @property
     def survey(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.x, self.z
+        """The surveyed points (without the vertices added between them at breaks)."""
+        return (self.x, self.z) if self.survey_points is None else self.survey_points
 
     @cached_property
     def bounds(self) -> np.ndarray:
@@ -73,7 +75,8 @@ class JoinedGround(MadeFromInputs):
     @cached_property
     def smoothing_rms(self) -> float:
         """RMS vertical misfit of the pieces to the survey [m]."""
-        return float(np.sqrt(np.mean((self.height(self.x) - self.z) ** 2)))
+        x, z = self.survey
+        return float(np.sqrt(np.mean((self.height(x) - z) ** 2)))
 
     @cached_property
     def offsets(self) -> np.ndarray:

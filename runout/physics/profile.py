@@ -91,7 +91,7 @@ def _fit(x, z, smoothing):
     if smoothing <= 1e-9 * max(float(np.ptp(z)), 1.0):  # noise-free points: FITPACK cannot do better than interpolate
         smoothing = 0.0
     with warnings.catch_warnings():  # "s too small": the fit interpolates, which is what was asked
-        warnings.filterwarnings("ignore", message=".*s too small.*", category=UserWarning)
+        warnings.filterwarnings("ignore", message="(?s).*too small", category=UserWarning)
         return UnivariateSpline(x, z, k=degree, s=x.size * smoothing * smoothing), smoothing
 
 

@@ -30,6 +30,7 @@ from .profile import SplineGround
 from .survey import (
     DENSE_POINTS,
     PLANE_POINTS,
+    SAME_POINT,
     fit_planes,
     height_step,
     is_exact_plane_wise,
@@ -149,9 +150,11 @@ def sharp_breaks(x, z) -> np.ndarray:
     :data:`BREAK_CONTRAST` times the median turn of the :data:`BREAK_WINDOW` points either side, by
     more than :data:`BREAK_TURN`, and by more than twice what the heights' rounding can turn them
     (2 step/h at a point). A curve turns alike from point to point, however coarsely sampled, and
-    so does one run tangent into a plane; a break of slope between two points shares its turn
-    between both, which are then breaks with the short plane between them."""
-    turn = np.abs(turns(x, z))
+    so does one run tangent into a plane. A break of slope between two points shares its turn
+    between both: two neighbours that turn the same way, each by more than twice the points about
+    them, and together as a break does, are both breaks (:func:`joined` puts the corner between them)."""
+    signed = turns(x, z)
+    turn = np.abs(signed)
     if turn.size < 2 * BREAK_WINDOW + 1:
         return np.empty(0, dtype=int)
     windows = np.lib.stride_tricks.sliding_window_view(np.pad(turn, BREAK_WINDOW, mode="edge"), 2 * BREAK_WINDOW + 1)
@@ -159,14 +162,56 @@ def sharp_breaks(x, z) -> np.ndarray:
     steps = np.diff(x)
     rounding = 4.0 * height_step(z) / np.minimum(steps[:-1], steps[1:])
     sharp = (turn > BREAK_CONTRAST * around) & (turn > BREAK_TURN) & (turn > rounding)
+    both, about = np.abs(signed[:-1] + signed[1:]), np.maximum(around[:-1], around[1:])
+    shared = (np.sign(signed[:-1]) == np.sign(signed[1:])) & (np.minimum(turn[:-1], turn[1:]) > 2.0 * about)
+    shared &= (both > BREAK_CONTRAST * about) & (both > BREAK_TURN) & (both > np.maximum(rounding[:-1], rounding[1:]))
+    sharp[:-1] |= shared
+    sharp[1:] |= shared
     return np.flatnonzero(sharp) + 1
+
+
+def with_corners_between(x, z, cuts):
+    """The points with a vertex added where a break falls between two of them (two neighbouring
+    breaks turning the same way: the planes of the chords either side, extended, meet between
+    them), and the breaks then: the vertex for the two. A geologist puts the corner there; at the
+    points, the chord between was a plane of its own, and a face into a plain, every 0.25 m,
+    arrived at the foot 6 % slow (its first corner's loss before it)."""
+    cuts = [int(cut) for cut in cuts]
+    signed = turns(x, z)
+    vertices, kept = [], []
+    pending = iter(range(len(cuts)))
+    for number in pending:
+        cut = cuts[number]
+        after = cuts[number + 1] if number + 1 < len(cuts) else None
+        if after == cut + 1 and 1 <= cut and after + 1 < x.size and signed[cut - 1] * signed[after - 1] > 0.0:
+            before_slope = (z[cut] - z[cut - 1]) / (x[cut] - x[cut - 1])
+            after_slope = (z[after + 1] - z[after]) / (x[after + 1] - x[after])
+            meet = (z[after] - z[cut] + before_slope * x[cut] - after_slope * x[after]) / (before_slope - after_slope)
+            margin = SAME_POINT * max(float(x[-1] - x[0]), 1.0)
+            if x[cut] + margin < meet < x[after] - margin:
+                vertices.append((cut + 1, meet, z[cut] + before_slope * (meet - x[cut])))
+                next(pending)
+                continue
+        kept.append(cut)
+    if not vertices:
+        return x, z, np.array(kept, dtype=int)
+    places = [place for place, _, _ in vertices]
+    x = np.insert(x, places, [meet for _, meet, _ in vertices])
+    z = np.insert(z, places, [height for _, _, height in vertices])
+    shift = np.searchsorted(places, kept, side="right")  # points moved on by the vertices before them
+    moved = np.array(kept, dtype=int) + shift
+    added = np.array(places) + np.arange(len(places))
+    return x, z, np.sort(np.concatenate((moved, added)))
 
 
 def joined(x, z, cuts, smoothing: float) -> JoinedGround:
     """Dense exact points with breaks of slope at ``cuts`` as the smooth pieces between the breaks
-    (:class:`~.joined.JoinedGround`), each a spline at ``smoothing`` [m]; a run of fewer than 4
-    points as the planes between its points. (A piece has no break to ring at; unringing it by its
-    own sharpest bend, the heights' rounding, smoothed a crest rounded to 1 cm by 0.1 m.)"""
+    (:class:`~.joined.JoinedGround`; a break between two points at its vertex,
+    :func:`with_corners_between`), each a spline at ``smoothing`` [m]; a run of fewer than 4 points
+    as the planes between its points. (A piece has no break to ring at; unringing it by its own
+    sharpest bend, the heights' rounding, smoothed a crest rounded to 1 cm by 0.1 m.)"""
+    survey = (x, z)
+    x, z, cuts = with_corners_between(x, z, cuts)
     bounds = [0, *(int(cut) for cut in cuts), x.size - 1]
     kept = set(bounds)
     for first, last in zip(bounds[:-1], bounds[1:]):
@@ -174,7 +219,7 @@ def joined(x, z, cuts, smoothing: float) -> JoinedGround:
             kept.update(range(first, last + 1))
     bounds = sorted(kept)
     smoothings = tuple(0.0 if last - first < 3 else smoothing for first, last in zip(bounds[:-1], bounds[1:]))
-    return JoinedGround(x, z, tuple(bounds[1:-1]), smoothings)
+    return JoinedGround(x, z, tuple(bounds[1:-1]), smoothings, None if x.size == survey[0].size else survey)
 
 
 def has_sharp_break(x, z, vertex_x, vertex_z, noise: float) -> bool:
