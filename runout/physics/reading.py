@@ -152,7 +152,8 @@ def sharp_breaks(x, z) -> np.ndarray:
     (2 step/h at a point). A curve turns alike from point to point, however coarsely sampled, and
     so does one run tangent into a plane. A break of slope between two points shares its turn
     between both: two neighbours that turn the same way, each by more than twice the points about
-    them, and together as a break does, are both breaks (:func:`joined` puts the corner between them)."""
+    them (and a quarter of :data:`BREAK_TURN`, half the rounding's), and together as a break does,
+    are both breaks (:func:`joined` puts the corner between them)."""
     signed = turns(x, z)
     turn = np.abs(signed)
     if turn.size < 2 * BREAK_WINDOW + 1:
@@ -163,7 +164,9 @@ def sharp_breaks(x, z) -> np.ndarray:
     rounding = 4.0 * height_step(z) / np.minimum(steps[:-1], steps[1:])
     sharp = (turn > BREAK_CONTRAST * around) & (turn > BREAK_TURN) & (turn > rounding)
     both, about = np.abs(signed[:-1] + signed[1:]), np.maximum(around[:-1], around[1:])
-    shared = (np.sign(signed[:-1]) == np.sign(signed[1:])) & (np.minimum(turn[:-1], turn[1:]) > 2.0 * about)
+    least = np.minimum(turn[:-1], turn[1:])  # each of the two turns, beyond the points about them and rounding
+    shared = (np.sign(signed[:-1]) == np.sign(signed[1:])) & (least > 2.0 * about) & (least > 0.25 * BREAK_TURN)
+    shared &= least > 0.5 * np.maximum(rounding[:-1], rounding[1:])
     shared &= (both > BREAK_CONTRAST * about) & (both > BREAK_TURN) & (both > np.maximum(rounding[:-1], rounding[1:]))
     sharp[:-1] |= shared
     sharp[1:] |= shared
