@@ -187,12 +187,9 @@ def with_corners_between(x, z, cuts):
         cut = cuts[number]
         after = cuts[number + 1] if number + 1 < len(cuts) else None
         if after == cut + 1 and 1 <= cut and after + 1 < x.size and signed[cut - 1] * signed[after - 1] > 0.0:
-            before_slope = (z[cut] - z[cut - 1]) / (x[cut] - x[cut - 1])
-            after_slope = (z[after + 1] - z[after]) / (x[after + 1] - x[after])
-            meet = (z[after] - z[cut] + before_slope * x[cut] - after_slope * x[after]) / (before_slope - after_slope)
-            margin = SAME_POINT * max(float(x[-1] - x[0]), 1.0)
-            if x[cut] + margin < meet < x[after] - margin:
-                vertices.append((cut + 1, meet, z[cut] + before_slope * (meet - x[cut])))
+            vertex = _meeting(x, z, cut, after)
+            if vertex is not None:
+                vertices.append((cut + 1, *vertex))
                 next(pending)
                 continue
         kept.append(cut)
@@ -205,6 +202,26 @@ def with_corners_between(x, z, cuts):
     moved = np.array(kept, dtype=int) + shift
     added = np.array(places) + np.arange(len(places))
     return x, z, np.sort(np.concatenate((moved, added)))
+
+
+def _meeting(x, z, cut, after):
+    """Where the ground either side of the samples ``cut`` and ``after`` (neighbours), extended, meets
+    between them: the parabolas through the three samples on each side (a curve's continuation; a
+    plane's line), else their lines through two; None if neither meets between them."""
+    margin = SAME_POINT * max(float(x[-1] - x[0]), 1.0)
+    for count in (3, 2):
+        if cut + 1 < count or after + count > x.size:
+            continue
+        u = x - x[cut]  # about the break, for the fits' conditioning
+        left = np.polyfit(u[cut - count + 1 : cut + 1], z[cut - count + 1 : cut + 1], count - 1)
+        right = np.polyfit(u[after : after + count], z[after : after + count], count - 1)
+        roots = np.roots(np.polysub(left, right))
+        real = roots.real[np.abs(roots.imag) <= 1e-12 * np.maximum(np.abs(roots.real), 1.0)]
+        inside = real[(real > margin) & (real < u[after] - margin)]
+        if inside.size:
+            meet = float(inside.min())
+            return float(x[cut] + meet), float(np.polyval(left, meet))
+    return None
 
 
 def joined(x, z, cuts, smoothing: float) -> JoinedGround:
