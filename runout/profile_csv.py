@@ -79,8 +79,8 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     )
 
 
-def _rows(text: str) -> list[tuple[int, list[str]]]:
-    """The line number and the cells of each line that is not blank or a comment (``#``)."""
+def _rows(text: str) -> list[tuple[int, list[str], str]]:
+    """The line number, the cells and the text of each line that is not blank or a comment (``#``)."""
     lines = [(number, line) for number, line in enumerate(text.splitlines(), start=1)
              if line.strip() and not line.lstrip().startswith("#")]  # fmt: skip
     if not lines:
@@ -89,7 +89,8 @@ def _rows(text: str) -> list[tuple[int, list[str]]]:
     separator = ";" if ";" in first else "\t" if "\t" in first else ","
     cells = csv.reader((line for _, line in lines), delimiter=separator)
     decimal_comma = separator != ","
-    return [(number, [_decimal(cell.strip(), decimal_comma) for cell in row]) for (number, _), row in zip(lines, cells)]
+    return [(number, [_decimal(cell.strip(), decimal_comma) for cell in row], line)
+            for (number, line), row in zip(lines, cells)]  # fmt: skip
 
 
 def _decimal(cell: str, decimal_comma: bool) -> str:
@@ -112,7 +113,7 @@ def _name(cell: str) -> str:
 def _columns(rows, columns, names) -> list[np.ndarray]:
     """The given columns of the rows as arrays of numbers; the first row that has none names its line."""
     values = []
-    for number, row in rows:
+    for number, row, line in rows:
         picked = [row[column] for column in columns if column < len(row)]
         if len(picked) != len(columns) or not _numbers(picked):
             comma = next(
@@ -123,7 +124,7 @@ def _columns(rows, columns, names) -> list[np.ndarray]:
                 if comma is None
                 else (f": {comma!r} has a decimal comma; write it with a point, or separate the cells with semicolons")
             )
-            raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {','.join(row)!r}{hint}")
+            raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {line.strip()!r}{hint}")
         values.append([float(cell) for cell in picked])
     return list(np.array(values, dtype=float).reshape(-1, len(columns)).T)
 
