@@ -212,7 +212,9 @@ def test_a_syntax_error_costs_only_its_own_document(tmp_path):
     )
 
 
-@pytest.mark.parametrize("given, shown", [("1:40", "'1:40'"), ("40%", "'40%'"), ('"0,4"', "'0,4'")])
+@pytest.mark.parametrize(
+    "given, shown", [("1:40", "'1:40'"), ("40%", "'40%'"), ('"0,4"', "'0,4' (a decimal comma? write 0.4)")]
+)
 def test_a_value_that_is_no_number_is_quoted_as_given(tmp_path, given, shown):
     result, _, path = simulate(
         tmp_path, f"track: {{plane: {{slope_deg: 30, height: 10}}}}\nfriction: {{mu: {given}}}\n"
