@@ -22,7 +22,16 @@ from functools import cached_property
 import numpy as np
 
 from .profile import SplineGround, first_level_point, landing_time
-from .survey import LEVEL_SLOPE, SAME_POINT, WIGGLE_REACH, MadeFromInputs, check_points, level_point, next_corner
+from .survey import (
+    LEVEL_SLOPE,
+    SAME_POINT,
+    WIGGLE_REACH,
+    MadeFromInputs,
+    check_points,
+    level_point,
+    misfit_rms,
+    next_corner,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,8 +84,7 @@ class JoinedGround(MadeFromInputs):
     @cached_property
     def smoothing_rms(self) -> float:
         """RMS vertical misfit of the pieces to the survey [m]."""
-        x, z = self.survey
-        return float(np.sqrt(np.mean((self.height(x) - z) ** 2)))
+        return misfit_rms(self)
 
     @cached_property
     def offsets(self) -> np.ndarray:

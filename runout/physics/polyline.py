@@ -28,7 +28,16 @@ from functools import cached_property
 
 import numpy as np
 
-from .survey import COLLINEAR_TURN, LEVEL_SLOPE, SAME_POINT, MadeFromInputs, check_points, level_point, next_corner
+from .survey import (
+    COLLINEAR_TURN,
+    LEVEL_SLOPE,
+    SAME_POINT,
+    MadeFromInputs,
+    check_points,
+    level_point,
+    misfit_rms,
+    next_corner,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,8 +62,7 @@ class PolylineGround(MadeFromInputs):
     @cached_property
     def smoothing_rms(self) -> float:
         """RMS vertical misfit of the planes to the survey [m]: 0 where they pass through every point."""
-        x, z = self.survey
-        return float(np.sqrt(np.mean((self.height(x) - z) ** 2)))
+        return misfit_rms(self)
 
     @cached_property
     def plane_slopes(self) -> np.ndarray:

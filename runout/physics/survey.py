@@ -59,6 +59,12 @@ class MadeFromInputs:
         return hash((type(self), _hashable(self._inputs())))
 
 
+def misfit_rms(ground) -> float:
+    """RMS vertical misfit [m] of a ground line read to the survey it was read from."""
+    x, z = ground.survey
+    return float(np.sqrt(np.mean((ground.height(x) - z) ** 2)))
+
+
 def _same_inputs(a, b) -> bool:
     if isinstance(a, tuple) and isinstance(b, tuple):
         return len(a) == len(b) and all(_same_inputs(x, y) for x, y in zip(a, b))
