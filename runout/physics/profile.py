@@ -33,6 +33,8 @@ from .survey import MadeFromInputs, check_points, level_point, next_corner
 NODES = 4000
 #: ... and at least this many per interval between survey points.
 NODES_PER_INTERVAL = 8
+#: Most rounds of a landing's search, each narrowing its bracket 64 times (64^−14 ≈ 2^−84).
+LANDING_ROUNDS = 14
 
 
 @dataclass(frozen=True)
@@ -327,7 +329,9 @@ def landing_time(ground, x0: float, z0: float, vx: float, vz: float, gravity: fl
 
     The gap between path and ground is sampled at a twentieth of the survey spacing
     along x (finer than any crest the fitted line can have), in growing chunks until it
-    turns negative. Then bisection.
+    turns negative. Then the bracket is sampled at 64 points, to its first negative one, until
+    it is as narrow as the times' rounding (about 14 rounds, each one evaluation of the spline
+    at 65 points, where bisection took 80 of one point).
     """
 
     def gap(t):
@@ -345,9 +349,12 @@ def landing_time(ground, x0: float, z0: float, vx: float, vz: float, gravity: fl
             low, high = (times[index - 1] if index else start), times[index]
             break
         start, step = times[-1], step * 2.0
-    for _ in range(80):
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if gap(middle) >= 0.0 else (low, middle)
+    for _ in range(LANDING_ROUNDS):
+        if not high - low > 4.0 * np.finfo(float).eps * high:
+            break
+        times = np.linspace(low, high, 65)
+        first = 1 + int(np.argmax(gap(times[1:]) < 0.0))  # gap(high) < 0: there is one
+        low, high = times[first - 1], times[first]
     return float(high)
 
 
