@@ -119,11 +119,9 @@ def _columns(rows, columns, names) -> list[np.ndarray]:
             comma = next(
                 (cell for cell in picked if DECIMAL_COMMA.fullmatch(cell) and any(map(str.isdigit, cell))), None
             )
-            hint = (
-                ""
-                if comma is None
-                else (f": {comma!r} has a decimal comma; write it with a point, or separate the cells with semicolons")
-            )
+            hint = ""
+            if comma is not None:
+                hint = f": {comma!r} has a decimal comma; write it with a point, or separate the cells with semicolons"
             raise ProfileCsvError(f"line {number}: expected numbers {', '.join(names)}, got {line.strip()!r}{hint}")
         values.append([float(cell) for cell in picked])
     return list(np.array(values, dtype=float).reshape(-1, len(columns)).T)

@@ -24,10 +24,10 @@ import numpy as np
 from .profile import SplineGround, first_level_point, landing_time
 from .survey import (
     LEVEL_SLOPE,
-    SAME_POINT,
     WIGGLE_REACH,
     MadeFromInputs,
     check_points,
+    is_corner,
     level_point,
     misfit_rms,
     next_corner,
@@ -91,6 +91,11 @@ class JoinedGround(MadeFromInputs):
         """Arc length of the start of each piece, then the length of the whole line [m]."""
         return np.concatenate(([0.0], np.cumsum([piece.length for piece in self.pieces])))
 
+    @cached_property
+    def _lengths(self) -> np.ndarray:
+        """Each piece's own arc length [m] (a piece's arc lengths run to it exactly)."""
+        return np.array([piece.length for piece in self.pieces])
+
     @property
     def length(self) -> float:
         return float(self.offsets[-1])
@@ -119,9 +124,8 @@ class JoinedGround(MadeFromInputs):
         at_break = (index > 0) & (breaks[np.maximum(index - 1, 0)] == s) & (np.asarray(direction) < 0.0)
         index = index - at_break
         local = s - self.offsets[index]
-        lengths = np.array([piece.length for piece in self.pieces])
         low = np.where(index > 0, 0.0, -np.inf)
-        high = np.where(index < len(self.pieces) - 1, lengths[index], np.inf)
+        high = np.where(index < len(self.pieces) - 1, self._lengths[index], np.inf)
         return index, np.clip(local, low, high)
 
     def _by_x(self, x, side: float = 1.0):
@@ -231,7 +235,7 @@ class JoinedGround(MadeFromInputs):
 
     def is_corner(self, s: float) -> bool:
         """Whether ``s`` is (to rounding) a break of slope or an end of the survey."""
-        return bool(np.any(np.abs(self.corners - s) <= SAME_POINT * max(self.length, 1.0)))
+        return is_corner(self.corners, s, self.length)
 
     def first_level_point(self, start: float) -> float:
         """The foot: a smooth reading's (:func:`.profile.first_level_point`), or the first break of

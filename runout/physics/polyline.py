@@ -34,6 +34,7 @@ from .survey import (
     SAME_POINT,
     MadeFromInputs,
     check_points,
+    is_corner,
     level_point,
     misfit_rms,
     next_corner,
@@ -191,7 +192,7 @@ class PolylineGround(MadeFromInputs):
 
     def is_corner(self, s: float) -> bool:
         """Whether ``s`` is (to rounding) a corner of the line."""
-        return bool(np.any(np.abs(self.corners - s) <= SAME_POINT * max(self.length, 1.0)))
+        return is_corner(self.corners, s, self.length)
 
     def first_level_point(self, start: float) -> float:
         """Arc length of the foot: the first survey point at or beyond ``start`` from which the

@@ -63,7 +63,6 @@ def solve_profiles_exact(problems) -> list:
             results[index] = ValueError(
                 f"--method exact on a profile needs Coulomb friction, not {problem.friction.law}: use the integrator"
             )
-
         else:
             solvable.append(index)
     runs = solve_profiles([problems[index] for index in solvable], phase=exact_phase, method="exact")

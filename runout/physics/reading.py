@@ -175,8 +175,8 @@ def sharp_breaks(x, z) -> np.ndarray:
 
 def with_corners_between(x, z, cuts):
     """The points with a vertex added where a break falls between two of them (two neighbouring
-    breaks turning the same way: the planes of the chords either side, extended, meet between
-    them), and the breaks then: the vertex for the two. A geologist puts the corner there; at the
+    breaks turning the same way, where the ground either side, extended, meets between them:
+    :func:`_meeting`), and the breaks then: the vertex for the two. A geologist puts the corner there; at the
     points, the chord between was a plane of its own, and a face into a plain, every 0.25 m,
     arrived at the foot 6 % slow (its first corner's loss before it)."""
     cuts = [int(cut) for cut in cuts]

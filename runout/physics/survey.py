@@ -355,6 +355,11 @@ def straightened(x, z, tolerance: float) -> np.ndarray:
     return np.array(sorted(keep))
 
 
+def is_corner(corners: np.ndarray, s: float, length: float) -> bool:
+    """Whether ``s`` is one of ``corners`` to rounding (:data:`SAME_POINT` of a survey of ``length``)."""
+    return bool(np.any(np.abs(corners - s) <= SAME_POINT * max(length, 1.0)))
+
+
 def next_corner(corners: np.ndarray, s: float, direction: float, length: float) -> float:
     """Arc length of the first of ``corners`` (increasing) strictly ahead of ``s`` in ``direction``;
     ±inf if none (beyond the ends of a survey of ``length``)."""
