@@ -327,11 +327,23 @@ class _Goal:
 
     def unreachable(self, parameter: Parameter, runs) -> BackAnalysisError:
         reach = [_quantity(self.target.kind, run) + _offset(self.target.kind, run) for run in runs]
-        low, high = (f"{value:.6g}" if math.isfinite(value) else "∞" for value in (min(reach), max(reach)))
+        low, high = (_apart(value, self.target.value) for value in (min(reach), max(reach)))
         message = f"{self.target} cannot be reached: {parameter} gives {self.target.kind} from {low} to {high}"
         if not any(run.released for run in runs):
             message += " (the block does not release: tan β0 <= µ)"
         return BackAnalysisError(f"{message} {self.target.unit}")
+
+
+def _apart(value: float, target: float) -> str:
+    """``value`` to 6 significant digits, or as many more as tell it from the ``target`` it misses (a
+    range that ends just short of the target must not print as reaching it: 100.000003, not 100)."""
+    if not math.isfinite(value):
+        return "∞"
+    for digits in range(6, 18):
+        shown = f"{value:.{digits}g}"
+        if value == target or shown != f"{target:.{digits}g}":
+            return shown
+    return shown
 
 
 def _runs(case: Case, parameter: Parameter, points, method: str, tol: float, client=None) -> list[Result]:

@@ -132,6 +132,20 @@ def test_a_stop_above_the_release_is_out_of_reach():
     assert str(error.value).endswith(f"gives stop_x from {release_x:.6g} to ∞ m")
 
 
+def test_a_range_that_ends_just_short_of_the_target_does_not_print_as_reaching_it():
+    """Down a single plane onto the level the stop tends to the plane's end as µ → tan β (the last node
+    of the grid just short of it): 100 m is not reached, and the range said "from 100": now its digits
+    tell the end from the target."""
+    case = runout.case_from_dict(
+        {"track": {"profile": {"points": [[0, 100], [100, 50]]}}, "release": {"x": 0}, "friction": {"mu": 0.3}}
+    )
+    with pytest.raises(BackAnalysisError) as error:
+        back_analyse(case, [Target("stop_x", 100.0)])
+    low = float(str(error.value).split("gives stop_x from ")[1].split(" to ")[0])
+    assert 100.0 < low < 100.01
+    assert str(error.value).endswith(" to ∞ m")
+
+
 def test_xi_reaches_between_the_drag_bound_and_the_coulomb_run_out():
     case = bundled("voellmy-rock-avalanche.yaml")
     with pytest.raises(BackAnalysisError) as error:
