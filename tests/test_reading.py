@@ -844,3 +844,81 @@ def test_a_bench_between_two_faces_of_a_joined_reading_is_no_foot():
     assert type(case.problem.track.ground).__name__ == "JoinedGround"
     track = case.problem.track
     assert [float(value) for value in track.ground.position(track.foot)] == pytest.approx([70.0, 10.0], abs=1e-9)
+
+
+# --- a break beside a curve, coarsely sampled ------------------------------------------------
+
+
+def _plane_arc_plane_plain(offset, spacing=5.0):
+    """A new user's ground: a 35° plane to x = 40 + offset, a concave circular arc from 25° to 10° to
+    x = 78 + offset (a 10° break into it), a 30° plane to x = 100 + offset (a 20° convex break onto it),
+    then a level plain (a 30° break); exact heights every ``spacing`` m from x = 0."""
+    x1, x2, x3 = 40.0 + offset, 78.0 + offset, 100.0 + offset
+    b0, b1 = math.radians(25.0), math.radians(10.0)
+    radius = (x2 - x1) / (math.sin(b0) - math.sin(b1))
+    z1 = 100.0 - math.tan(math.radians(35.0)) * x1
+    xc, zc = x1 + radius * math.sin(b0), z1 + radius * math.cos(b0)
+    z2 = zc - math.sqrt(radius**2 - (x2 - xc) ** 2)
+    z3 = z2 - math.tan(math.radians(30.0)) * (x3 - x2)
+    x = np.arange(0.0, 400.0 + spacing / 2, spacing)
+    z = np.select(
+        [x <= x1, x <= x2, x <= x3],
+        [100.0 - math.tan(math.radians(35.0)) * x, zc - np.sqrt(np.maximum(radius**2 - (x - xc) ** 2, 0.0)),
+         z2 - math.tan(math.radians(30.0)) * (x - x2)],
+        z3,
+    )  # fmt: skip
+    return np.column_stack((x, z)), (x1, x2, x3, radius, z2, z3)
+
+
+@pytest.mark.parametrize("offset", [-3.0, 0.0, 2.0])
+def test_breaks_beside_a_curve_surveyed_every_five_metres_are_corners_not_a_ringing_spline(offset):
+    """Read as one spline the points rang (the slope to 34° on the 30° plane, 9° on the arc): peak N/W
+    5.3–11.8 where it is 1.16, two or three flights where there is one, the take-off 1.8 m early, v_foot
+    10 % low. The breaks, on a sample or between two, are now corners: the plane and the corner's
+    e^(−2µΔβ) in closed form, scipy on the arc (its angle from 25° to 10°, N/W = cos β + v²/(gR)), the
+    flight off the convex break onto the 30° plane, the normal part lost there, that plane and the corner
+    into the plain, then the plain: v²/(2µg) (SPEC §3.1)."""
+    from scipy.integrate import solve_ivp
+
+    g, mu = 9.81, 0.3
+    points, (x1, x2, x3, radius, z2, z3) = _plane_arc_plane_plain(offset)
+    b0, b1, face, plane = (math.radians(angle) for angle in (25.0, 10.0, 30.0, 35.0))
+    v2 = 2.0 * g * x1 / math.cos(plane) * (math.sin(plane) - mu * math.cos(plane))
+    v2 *= math.exp(-2.0 * mu * (plane - b0))
+
+    def rate(phi, state):  # v² along the arc in its angle φ = b0 − β turned, ds = R dφ
+        beta = b0 - phi
+        return [radius * 2.0 * g * (math.sin(beta) - mu * math.cos(beta)) - 2.0 * mu * state[0]]
+
+    arc = solve_ivp(rate, (0.0, b0 - b1), [v2], method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+    phi = np.linspace(0.0, b0 - b1, 2001)
+    peak = float(np.max(np.cos(b0 - phi) + arc.sol(phi)[0] / (g * radius)))
+    v = math.sqrt(arc.y[0, -1])
+    vx, vz = v * math.cos(b1), -v * math.sin(b1)
+    t = 2.0 * (vz + math.tan(face) * vx) / g  # z2 + vz t − g t²/2 = z2 − tan(face) vx t
+    x_land, vz_land = x2 + vx * t, vz - g * t
+    along = vx * math.cos(face) - vz_land * math.sin(face)
+    at_foot = along**2 + 2.0 * g * (x3 - x_land) / math.cos(face) * (math.sin(face) - mu * math.cos(face))
+    stop = x3 + at_foot * math.exp(-2.0 * mu * face) / (2.0 * mu * g)
+    result = runout.simulate(profile_case(points, release={"x": 0.0}, friction={"mu": mu}))
+    assert result.reading == "smooth"
+    (flight,) = result.flights
+    # a break between two samples (offset 0) is where the parabolas through the samples either side
+    # meet, 4 mm early, the slope it leaves theirs: the landing 4 cm further, 20 m on (on a sample, 2 mm)
+    assert flight["takeoff"]["x"] == pytest.approx(x2, abs=0.01)
+    assert flight["landing"]["x"] == pytest.approx(x_land, abs=0.05 if offset == 0.0 else 0.005)
+    assert result.v_foot == pytest.approx(math.sqrt(at_foot), rel=1e-4)
+    assert result.stop[0] == pytest.approx(stop, abs=0.01)
+    assert result.peak_N_over_W == pytest.approx(peak, rel=0.01)  # the arc's 8 samples, read by a spline
+
+
+@pytest.mark.parametrize("spacing", [1.0, 2.0])
+def test_a_narrow_crest_sampled_a_few_times_across_is_a_curve_not_breaks(spacing):
+    """A 5 m high hump 20 m across on a slope (z = −0.4 x + 5 e^(−((x − 300)/10)²)) turns most at its top
+    by several times the median of the points about it; but its neighbours turn nearly as much, as a
+    curve's do: no break (the lower contrast a break beside a curve is allowed needs it to stand out
+    from each next point too)."""
+    from runout.physics.reading import sharp_breaks
+
+    x = np.arange(0.0, 600.0 + spacing / 2, spacing)
+    assert sharp_breaks(x, -0.4 * x + 5.0 * np.exp(-(((x - 300.0) / 10.0) ** 2))).size == 0

@@ -64,6 +64,10 @@ BREAK_CONTRAST = 10.0
 BREAK_WINDOW = 5
 #: ... and by more than this [rad]: 1°.
 BREAK_TURN = math.radians(1.0)
+#: Half that contrast is enough where a point (or a pair) also turns by more than this many times
+#: each next point: a curve's turns rise and fall from point to point, however narrow its crest,
+#: while a break beside a curve stands out against a median the curve's own turns raise.
+LOCAL_CONTRAST = 3.0
 
 
 class ReadingError(ValueError):
@@ -147,7 +151,8 @@ def without_ringing(x, z, smoothing: float) -> SplineGround:
 
 def sharp_breaks(x, z) -> np.ndarray:
     """Indices of the points where dense exact points of a curve break: they turn by more than
-    :data:`BREAK_CONTRAST` times the median turn of the :data:`BREAK_WINDOW` points either side, by
+    :data:`BREAK_CONTRAST` times the median turn of the :data:`BREAK_WINDOW` points either side
+    (half as many where they turn by more than :data:`LOCAL_CONTRAST` times each next point), by
     more than :data:`BREAK_TURN`, and by more than twice what the heights' rounding can turn them
     (2 step/h at a point). A curve turns alike from point to point, however coarsely sampled, and
     so does one run tangent into a plane. A break of slope between two points shares its turn
@@ -162,12 +167,16 @@ def sharp_breaks(x, z) -> np.ndarray:
     around = np.median(np.delete(windows, BREAK_WINDOW, axis=1), axis=1)
     steps = np.diff(x)
     rounding = 4.0 * height_step(z) / np.minimum(steps[:-1], steps[1:])
-    sharp = (turn > BREAK_CONTRAST * around) & (turn > BREAK_TURN) & (turn > rounding)
+    beside = np.pad(turn, 2, mode="edge")  # beside[k + 2] is turn[k]; past an end, the end's own
+    contrast = np.where(turn > LOCAL_CONTRAST * np.maximum(beside[1:-3], beside[3:-1]), 0.5, 1.0) * BREAK_CONTRAST
+    sharp = (turn > contrast * around) & (turn > BREAK_TURN) & (turn > rounding)
     both, about = np.abs(signed[:-1] + signed[1:]), np.maximum(around[:-1], around[1:])
+    outside = np.maximum(beside[1:-4], beside[4:-1])  # the points before and after each pair
+    contrast = np.where(both > LOCAL_CONTRAST * outside, 0.5, 1.0) * BREAK_CONTRAST
     least = np.minimum(turn[:-1], turn[1:])  # each of the two turns, beyond the points about them and rounding
     shared = (np.sign(signed[:-1]) == np.sign(signed[1:])) & (least > 2.0 * about) & (least > 0.25 * BREAK_TURN)
     shared &= least > 0.5 * np.maximum(rounding[:-1], rounding[1:])
-    shared &= (both > BREAK_CONTRAST * about) & (both > BREAK_TURN) & (both > np.maximum(rounding[:-1], rounding[1:]))
+    shared &= (both > contrast * about) & (both > BREAK_TURN) & (both > np.maximum(rounding[:-1], rounding[1:]))
     sharp[:-1] |= shared
     sharp[1:] |= shared
     return np.flatnonzero(sharp) + 1
