@@ -56,7 +56,9 @@ def flow_figure(result):
     block = released_further(result.case.problem, start)
     if block.released:
         _, history = time_history(block, None, 400)
-        travel.plot(history.t, start + history.s, "k--", label="single block from the centre of mass")
+        # the block's s is its track's (on a profile the ground's arc length, on a spiral the path from
+        # its release); the flow's is from the mass's release: the block's travel from its own start
+        travel.plot(history.t, start + history.s - history.s[0], "k--", label="single block from the centre of mass")
     travel.set(xlabel="t [s]", ylabel="s along the ground [m]", title="travel lines (Figure 7-1)")
     travel.legend(fontsize="small")
     return figure

@@ -244,3 +244,29 @@ def test_the_flow_figure_draws_the_ground_there_is():
     surveyed = {**plane, "track": {"profile": {"points": points}}, "release": {**plane["release"], "x": 100.0}}
     drawn = ground_line(surveyed)
     assert drawn[:, 0].min() < 100.0 - 40.0  # the survey above the mass's top, 50 m of it along the ground
+
+
+@pytest.mark.parametrize(
+    "track",
+    [
+        {"profile": {"points": [[0.0, 400.0], [692.820323, 0.0], [2000.0, 0.0]]}},
+        {"plane": {"slope_deg": 30.0, "height": 400.0}},
+    ],
+)
+def test_the_flow_figures_single_block_starts_and_rests_on_the_centre_of_mass_line_with_no_pressure(track):
+    """With K = 0 and no curvature term every node is the block from where it starts, and a slab's
+    centre of mass moves as the block released there (on a plane: its mass moves as one). On a profile
+    the block's line started at the ground's arc length of the centre of mass added to it again (165 m
+    of arc too far, a new user's figure)."""
+    from runout.plots_flow import flow_figure
+
+    document = {"model": "flow", "track": track, "friction": {"mu": 0.4}, "curvature": False,
+                "release": {"length": 100.0, "thickness": 5.0, "shape": "slab"}, "flow": {"earth_pressure": 0.0,
+                "elements": 40}}  # fmt: skip
+    if "profile" in track:
+        document["release"]["x"] = 100.0
+    figure = flow_figure(runout.simulate(runout.case_from_dict(document)))
+    lines = {line.get_label(): line.get_xydata() for line in figure.axes[1].get_lines()}
+    block, centre = lines["single block from the centre of mass"], lines["centre of mass"]
+    assert block[0, 1] == pytest.approx(centre[0, 1], abs=1e-9)
+    assert block[-1, 1] == pytest.approx(centre[-1, 1], rel=5e-4)  # the flow's step at the foot: 0.18 m in 928
