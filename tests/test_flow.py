@@ -229,8 +229,10 @@ def test_voellmy_flow_slides_at_its_terminal_speed_on_a_plane():
 def test_k0_front_on_a_sparse_survey_loses_at_its_corners_what_the_block_loses():
     """A survey read as planes has corners rounded by small arcs: a step may pass one whole, and the
     friction of the curvature there (the block's corner rule, v e^{−µ Δβ}) must not be missed. Before
-    it was taken over the drift, the front of K = 0 ran 34 m (5 %) beyond the block from the top;
-    what is left (0.15 %) is the step's first-order error in gravity across a corner."""
+    it was taken over the drift, the front of K = 0 ran 34 m (5 %) beyond the block from the top; then
+    1.1 m (0.16 %), the step's first-order error in gravity across a corner, until gravity and the
+    Coulomb friction were taken over the drift too (2 cm now: the curvature's loss is taken at the step's
+    middle, not where the corner is passed)."""
     ground = {"profile": {"points": [[0, 300], [200, 200], [400, 130], [600, 90], [800, 80], [1500, 80]]}}
     block = runout.case_from_dict({"track": ground, "release": {"x": 10.0}, "friction": {"mu": 0.3}})
     flow = runout.case_from_dict(
@@ -239,4 +241,27 @@ def test_k0_front_on_a_sparse_survey_loses_at_its_corners_what_the_block_loses()
     )  # fmt: skip
     stop, front = runout.simulate(block).stop[0], runout.simulate(flow).front["x"]
     assert runout.simulate(block).reading == "polyline"
-    assert abs(front - stop) < 3e-3 * (stop - 10.0)
+    assert abs(front - stop) < 1e-4 * (stop - 10.0)  # 3.0e-5 measured
+
+
+@pytest.mark.parametrize("end_x", [1000.0, 100_000.0])
+def test_k0_slab_down_a_plane_into_a_plain_stops_where_the_blocks_do_however_far_the_survey_goes(end_x):
+    """A 100 m slab from the top of a 30° plane into a plain, µ 0.4, K = 0: every node is a block from
+    where it starts. The step was bounded by the survey's length scale and was first order at the foot:
+    with the survey's plain 1 km long the front stopped 1.4 m beyond Heim's 750 m, with it 100 km long
+    14 m (28 m with the curvature term), and the deposit was 72 m long where it is 38 (a new user's
+    cases). Heim without the curvature term (H / L = µ from each node's start); with it the plane, the
+    foot's e^(−2µ·30°) and the plain in closed form (SPEC §3.1)."""
+    g, mu, slope = 9.81, 0.4, math.radians(30.0)
+    foot = 300.0 / math.tan(slope)
+    document = {"model": "flow", "track": {"profile": {"points": [[0.0, 300.0], [foot, 0.0], [end_x, 0.0]]}},
+                "release": {"x": 0.0, "length": 100.0, "thickness": 5.0}, "friction": {"mu": mu},
+                "flow": {"earth_pressure": 0.0, "elements": 200}}  # fmt: skip
+    plain = runout.simulate(runout.case_from_dict({**document, "curvature": False}))
+    lowest = 100.0 * math.cos(slope)  # the slab's lowest node starts there, 50 m lower
+    assert plain.front["x"] == pytest.approx(300.0 / mu, abs=1e-3)
+    assert plain.tail["x"] == pytest.approx(lowest + (300.0 - 50.0) / mu, abs=1e-3)
+    curved = runout.simulate(runout.case_from_dict(document))
+    at_foot = 2.0 * g * (300.0 / math.sin(slope)) * (math.sin(slope) - mu * math.cos(slope))
+    stop = foot + at_foot * math.exp(-2.0 * mu * slope) / (2.0 * mu * g)
+    assert curved.front["x"] == pytest.approx(stop, abs=0.2)  # 0.12 m: the curvature's loss at mid-step

@@ -230,7 +230,8 @@ class _Forces:
             slope, curvature = self.ground.geometry(s)
         g = self.g
         node_slope = slope[:n_nodes]
-        driving = g * np.sin(node_slope)
+        gravity = g * np.sin(node_slope)
+        driving = gravity
         lengths = np.diff(s)
         if self.pressure:
             mean_u = 0.5 * (u[1:] + u[:-1])
@@ -248,7 +249,25 @@ class _Forces:
             drag = self.drag / h_node
         else:
             drag = None
-        return driving, resist, drag
+        return driving, resist, drag, gravity
+
+
+def _along_the_drift(ground, s, s_new, start, gravity, resist, g, mu):
+    """Gravity's and the Coulomb friction's accelerations for a step's second half-kick such that, with
+    the first half's (``gravity`` and ``resist`` at ``s``), the step's whole gives what the drift from
+    ``s`` to ``s_new`` gives: ``g`` times the mean of sin β over the arc passed, ``−Δz/Δs``, and ``µ g``
+    times the mean of cos β, ``Δx/Δs`` (the energy ``g Δz`` and the work ``µ g Δx`` of the path exactly).
+    Velocity Verlet's mean of the ends' values differs from them by second order on smooth ground but
+    by first order where the drift passes a corner, whose error grew with the step (the ground's
+    length scale: a survey ten times longer, its foot 2 m further off). ``start`` is ``(x, z)`` at ``s``;
+    returns the two accelerations and ``(x, z)`` at ``s_new``."""
+    x_new, z_new = ground.position(s_new)
+    ds = s_new - s
+    moved = ds != 0.0
+    span = np.where(moved, ds, 1.0)
+    mean_sin = np.where(moved, (start[1] - z_new) / span, gravity / g)
+    mean_cos = np.where(moved, (x_new - start[0]) / span, resist / (mu * g) if mu else 1.0)
+    return 2.0 * g * mean_sin - gravity, np.maximum(2.0 * mu * g * mean_cos - resist, 0.0), (x_new, z_new)
 
 
 def _bent(u, bend, bend_new, mu, friction, dt):
@@ -317,8 +336,9 @@ def run_flow(
     if sink is not None:
         sink(0.0, s.copy(), u.copy())
         next_sample = every
-    driving, resist, drag = forces(s, u, k)
+    driving, resist, drag, gravity = forces(s, u, k)
     bend = problem.ground.bend(s)
+    place = problem.ground.position(s)
     previous_dt, most_steps = 0.0, max(MIN_STEPS, STEPS_PER_ELEMENT * areas.size)
     v_max = abs(problem.release_speed)
     v_front_max = v_max
@@ -343,10 +363,13 @@ def run_flow(
         # the bend acts all along the drift, and the step stays second order
         bent = _bent(u_half, bend, problem.ground.bend(s + dt * u_half), forces.mu, resist, dt)
         s_new = s + half * (u_half + bent)
-        bend_new, friction = problem.ground.bend(s_new), resist
-        driving, resist, drag = forces(s_new, u_half, k)
+        bend_new, friction, first_gravity = problem.ground.bend(s_new), resist, gravity
+        driving, resist, drag, gravity = forces(s_new, u_half, k)
         u_half = _bent(u_half, bend, bend_new, forces.mu, 0.5 * (friction + resist), dt)
-        u_new = _kick(u_half, driving, resist, drag, half)
+        second_gravity, second_resist, place_new = _along_the_drift(
+            problem.ground, s, s_new, place, first_gravity, friction, problem.gravity, forces.mu
+        )
+        u_new = _kick(u_half, driving - gravity + second_gravity, second_resist, drag, half)
         if overtaking and first_overtake is None:
             new_lengths = np.diff(s_new)
             met = np.flatnonzero(new_lengths <= 0.0)
@@ -365,7 +388,7 @@ def run_flow(
                 theta = (next_sample - t) / dt
                 sink(next_sample, _hermite(s, s_new, u, u_new, dt, theta), u + theta * (u_new - u))
                 next_sample += every
-        s, u, bend = s_new, u_new, bend_new
+        s, u, bend, place = s_new, u_new, bend_new, place_new
         t += dt
         steps += 1
         moved = True

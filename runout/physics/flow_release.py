@@ -73,7 +73,7 @@ class FlowSpec:
             masses,
             problem.gravity,
             problem.release_speed,
-            length_scale=problem.track.length_scale,
+            length_scale=min(problem.track.length_scale, self.release.length),
         )
 
 
