@@ -270,3 +270,28 @@ def test_the_flow_figures_single_block_starts_and_rests_on_the_centre_of_mass_li
     block, centre = lines["single block from the centre of mass"], lines["centre of mass"]
     assert block[0, 1] == pytest.approx(centre[0, 1], abs=1e-9)
     assert block[-1, 1] == pytest.approx(centre[-1, 1], rel=5e-4)  # the flow's step at the foot: 0.18 m in 928
+
+
+def test_a_mass_that_spreads_above_its_survey_or_runs_off_its_end_is_warned_about(tmp_path):
+    """A slab released at the survey's first point (K = 1) spreads uphill: two of its elements rested
+    14 m above the survey, on the level ground taken to go on there, and the deposit length (865 m, its
+    tail's) and the centre of mass counted them, with nothing said (a new user's case). Surveyed 50 m
+    further uphill the same mass rests in one deposit 97 m long."""
+    slope = [[0.0, 300.0], [519.615242, 0.0]]
+    document = (
+        "model: flow\ntrack: {profile: {points: %s}}\nrelease: {x: 0, length: 100, thickness: 5}\n"
+        "friction: {mu: 0.4}\ncurvature: false\nflow: {earth_pressure: 1.0, elements: 200}\n"
+    )
+    (tmp_path / "top.yaml").write_text(document % ([*slope, [3000.0, 0.0]],))
+    (tmp_path / "short.yaml").write_text(document % ([*slope, [600.0, 0.0]],))
+    (tmp_path / "uphill.yaml").write_text(document.replace("x: 0,", "x: 0.001,") % ([[-43.30127, 325.0], *slope[1:],
+                                                                                     [3000.0, 0.0]],))  # fmt: skip
+    top = CliRunner().invoke(main, ["simulate", str(tmp_path / "top.yaml"), "--format", "jsonl"])
+    record = json.loads(top.stdout)
+    assert record["tail"]["x"] < 0.0 and record["deposit_length"] > 500.0
+    assert f"the mass's tail rests {-record['tail']['x']:.3g} m above the survey's first point (x = 0 m)" in top.stderr
+    short = CliRunner().invoke(main, ["simulate", str(tmp_path / "short.yaml"), "--format", "jsonl"])
+    assert "the mass's front rests" in short.stderr and "beyond the end of the survey (x = 600 m)" in short.stderr
+    uphill = CliRunner().invoke(main, ["simulate", str(tmp_path / "uphill.yaml"), "--format", "jsonl"])
+    assert json.loads(uphill.stdout)["deposit_length"] < 150.0
+    assert "warning" not in uphill.stderr

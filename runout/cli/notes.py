@@ -25,6 +25,22 @@ def _beyond_survey(result) -> tuple[float, float] | None:
     return (first - x, first) if x < first else None
 
 
+def _mass_off_survey(result) -> dict[tuple, float]:
+    """A flow's deposit resting off its surveyed ground: its tail above the survey's first point (mass
+    that spread uphill rests on the level ground taken to go on there; tail, centre of mass and
+    deposit length count it), or its front beyond the last, by how far [m]."""
+    ground = getattr(result.case.problem.track, "ground", None)
+    if getattr(ground, "x", None) is None:
+        return {}
+    first, last = float(ground.x[0]), float(ground.x[-1])
+    kinds = {}
+    if result.tail["x"] < first:
+        kinds[("above", first)] = first - result.tail["x"]
+    if result.front["x"] > last:
+        kinds[("mass beyond", last)] = result.front["x"] - last
+    return kinds
+
+
 def _length(metres: float) -> str:
     return f"{metres / 1000.0:.3g} km" if metres >= 1000.0 else f"{metres:.3g} m"
 
@@ -33,7 +49,9 @@ def _kinds(result) -> dict[tuple, float | None]:
     """Each note of ``result`` by its kind (what the line says whatever the run), with the number
     that changes from run to run (None if none): a sweep says each kind once, for all its runs."""
     if result.case.model == "flow":
-        return {("warning", note): None for note in result.case.warnings}
+        kinds = {("warning", note): None for note in result.case.warnings}
+        kinds.update(_mass_off_survey(result))
+        return kinds
     kinds = {}
     beyond = _beyond_survey(result)
     if beyond is not None:
@@ -50,6 +68,17 @@ def _line(kind: tuple, number: float | None) -> str:
         return (
             f"warning: the block stops {_length(number)} beyond the end of the survey (x = {kind[1]:g} m), on the"
             " level ground taken to go on there (ran_past_profile): the survey says nothing of that ground"
+        )
+    if kind[0] == "above":
+        return (
+            f"warning: the mass's tail rests {_length(number)} above the survey's first point (x = {kind[1]:g} m), on"
+            " the level ground taken to go on there: the tail, the centre of mass and the deposit length count"
+            " mass on ground the survey says nothing of; survey the slope further uphill"
+        )
+    if kind[0] == "mass beyond":
+        return (
+            f"warning: the mass's front rests {_length(number)} beyond the end of the survey (x = {kind[1]:g} m), on"
+            " the level ground taken to go on there: the survey says nothing of that ground"
         )
     if kind[0] == "vertical":
         return (
@@ -69,6 +98,13 @@ def _counted_line(kind: tuple, numbers: list, total: int, span: str) -> str:
             f"warning: {count} stop beyond the end of the survey (x = {kind[1]:g} m; up to {_length(max(numbers))}"
             " beyond), on the level ground taken to go on there (ran_past_profile): the survey says nothing of that"
             f" ground ({span})"
+        )
+    if kind[0] in ("above", "mass beyond"):
+        where_to = "above the survey's first point" if kind[0] == "above" else "beyond the end of the survey"
+        return (
+            f"warning: at {count} the mass's {'tail' if kind[0] == 'above' else 'front'} rests {where_to} (x ="
+            f" {kind[1]:g} m; up to {_length(max(numbers))}), on the level ground taken to go on there: the survey"
+            f" says nothing of that ground ({span})"
         )
     if kind[0] == "vertical":
         return (
