@@ -101,3 +101,46 @@ def test_a_study_counts_its_samples_past_the_survey(tmp_path):
 
 def test_no_note_for_a_run_that_stays_on_the_survey():
     assert invoke("simulate", COUNTER_SLOPE, "--format", "jsonl").stderr == ""
+
+
+def _plane_into_an_arc(spacing=1.0):
+    """A 60° plane to x = 100, tangent to an arc of R = 20 m down to 10°, a 10° plane to x = 400, then
+    a plain (a new user's ground): straight or concave everywhere; exact points every ``spacing`` m."""
+    import numpy as np
+
+    b1, b2, radius = np.radians(60.0), np.radians(10.0), 20.0
+    x1, z1 = 100.0, 1000.0 - 100.0 * np.tan(b1)
+    cx, cz = x1 + radius * np.sin(b1), z1 + radius * np.cos(b1)
+    x2 = cx - radius * np.sin(b2)
+    z2 = cz - np.sqrt(radius**2 - (x2 - cx) ** 2)
+    x = np.arange(0.0, 700.0 + spacing / 2, spacing)
+    z = np.select([x <= x1, x <= x2, x <= 400.0],
+                  [1000.0 - x * np.tan(b1), cz - np.sqrt(np.maximum(radius**2 - (x - cx) ** 2, 0.0)),
+                   z2 - (x - x2) * np.tan(b2)], z2 - (400.0 - x2) * np.tan(b2))  # fmt: skip
+    return np.column_stack((x, z)).tolist()
+
+
+def test_a_take_off_the_survey_points_do_not_show_is_a_warning(tmp_path):
+    """Read smooth, the points of a plane run tangent into an arc ring where the curvature jumps: a block
+    at 56 m/s takes off 1.7 m above the tangent point, where the points lie on the plane, and its peak N/W
+    is 11 % high (a new user's scipy oracle: no flight, 16.8). That is said; a crest's take-off is not."""
+    case = tmp_path / "arc.yaml"
+    case.write_text(yaml.safe_dump({"track": {"profile": {"points": _plane_into_an_arc()}},
+                                    "release": {"x": 0.0}, "friction": {"mu": 0.1}}))  # fmt: skip
+    result = invoke("simulate", str(case), "--format", "json")
+    (record,) = json.loads(result.stdout)
+    (flight,) = record["flights"]
+    assert 95.0 < flight["takeoff"]["x"] < 100.0  # on the plane: the spline's ringing (a known defect)
+    assert (
+        f"the block takes off at x = {flight['takeoff']['x']:.6g} m where the survey's points do not bend convex"
+        in result.stderr
+    )
+    from test_reading import _hump_then_face_then_plain
+
+    points, _ = _hump_then_face_then_plain()  # a circular crest into its tangent face, into a plain
+    case.write_text(yaml.safe_dump({"track": {"profile": {"points": points.tolist()}},
+                                    "release": {"x": 0.0, "v0": 0.01}, "friction": {"mu": 0.0}}))  # fmt: skip
+    crest = invoke("simulate", str(case), "--format", "json")
+    (record,) = json.loads(crest.stdout)
+    assert record["reading"] == "smooth" and record["flights"]  # where cos θ = 2/3, as the closed form says
+    assert "takes off" not in crest.stderr
