@@ -110,6 +110,18 @@ class Result:
         return self.columns.value("motion", self.row)
 
     @property
+    def takeoffs_the_points_do_not_show(self) -> list[float]:
+        """The x [m] of each take-off from a smooth reading of a survey where none of its points about
+        it bends convex (:func:`.physics.reading.takeoffs_not_in_the_points`): the spline's, not the
+        ground's."""
+        ground = getattr(self.case.problem.track, "ground", None)
+        if self.reading != "smooth" or not self.flights or getattr(ground, "survey", None) is None:
+            return []
+        from .physics.reading import takeoffs_not_in_the_points  # a survey's only: not at every start
+
+        return takeoffs_not_in_the_points(*ground.survey, self.flights)
+
+    @property
     def mu(self) -> float:
         """The Coulomb coefficient of the case's basal law."""
         return self.case.problem.friction.mu

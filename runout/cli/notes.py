@@ -7,8 +7,6 @@ import math
 
 import numpy as np
 
-from ..physics.reading import NEIGHBOURS
-from ..physics.survey import height_step, turns
 from .inputs import where
 from .output import say
 
@@ -25,31 +23,6 @@ def _beyond_survey(result) -> tuple[float, float] | None:
     if x > last:
         return x - last, last
     return (first - x, first) if x < first else None
-
-
-def _takeoffs_the_points_do_not_show(result) -> list[float]:
-    """The x [m] of each take-off from a smooth reading where the surveyed points do not bend convex:
-    none of the :data:`~.physics.reading.NEIGHBOURS` points either side of it turns convex by more
-    than its heights' rounding can turn it. There the spline's own bend threw the block (it rings
-    where the ground's curvature jumps, a plane run tangent into an arc), not the ground. A bounce (a
-    take-off where the last flight landed) is none."""
-    ground = getattr(result.case.problem.track, "ground", None)
-    if result.reading != "smooth" or not result.flights or getattr(ground, "survey", None) is None:
-        return []
-    x, z = ground.survey
-    bends = turns(x, z)  # at x[1:-1], positive concave
-    steps = np.diff(x)
-    rounding = 2.0 * height_step(z) / np.minimum(steps[:-1], steps[1:]) + 1e-9
-    invented, landed = [], None
-    for flight in result.flights:
-        takeoff = flight["takeoff"]
-        if landed is None or (takeoff["x"], takeoff["t"]) != landed:
-            point = int(np.searchsorted(x, takeoff["x"]))  # the first point at or past it
-            near = slice(max(point - 1 - NEIGHBOURS, 0), max(point - 1 + NEIGHBOURS, 0))
-            if bends[near].size and np.all(bends[near] >= -rounding[near]):
-                invented.append(float(takeoff["x"]))
-        landed = (flight["landing"]["x"], flight["landing"]["t"])
-    return invented
 
 
 def _mass_off_survey(result) -> dict[tuple, float]:
@@ -80,7 +53,7 @@ def _kinds(result) -> dict[tuple, float | None]:
         kinds.update(_mass_off_survey(result))
         return kinds
     kinds = {}
-    invented = _takeoffs_the_points_do_not_show(result)
+    invented = result.takeoffs_the_points_do_not_show
     if invented:
         kinds[("invented",)] = invented[0]
     beyond = _beyond_survey(result)

@@ -353,3 +353,24 @@ def reading_notes(x, z, ground, smoothing) -> tuple:
             " the scatter, and its curvature throws a fast block; leave the smoothing to the data",
         )
     return ()
+
+
+def takeoffs_not_in_the_points(x, z, flights) -> list[float]:
+    """The x [m] of each take-off of ``flights`` (a run's records) where the surveyed points ``x``, ``z``
+    do not bend convex: none of the :data:`NEIGHBOURS` points either side of it turns convex by more
+    than its heights' rounding can turn it. On a smooth reading the spline's own bend threw the block
+    there (it rings where the ground's curvature jumps, a plane run tangent into an arc), not the
+    ground. A bounce (a take-off where the last flight landed) is none."""
+    bends = turns(x, z)  # at x[1:-1], positive concave
+    steps = np.diff(x)
+    rounding = 2.0 * height_step(z) / np.minimum(steps[:-1], steps[1:]) + 1e-9
+    invented, landed = [], None
+    for flight in flights:
+        takeoff = flight["takeoff"]
+        if landed is None or (takeoff["x"], takeoff["t"]) != landed:
+            point = int(np.searchsorted(x, takeoff["x"]))  # the first point at or past it
+            near = slice(max(point - 1 - NEIGHBOURS, 0), max(point - 1 + NEIGHBOURS, 0))
+            if bends[near].size and np.all(bends[near] >= -rounding[near]):
+                invented.append(float(takeoff["x"]))
+        landed = (flight["landing"]["x"], flight["landing"]["t"])
+    return invented
