@@ -922,3 +922,34 @@ def test_a_narrow_crest_sampled_a_few_times_across_is_a_curve_not_breaks(spacing
 
     x = np.arange(0.0, 600.0 + spacing / 2, spacing)
     assert sharp_breaks(x, -0.4 * x + 5.0 * np.exp(-(((x - 300.0) / 10.0) ** 2))).size == 0
+
+
+def test_a_break_the_heights_rounding_hides_at_a_point_is_found_on_longer_chords():
+    """A concave arc from 40° to 10° into a plain (a 10° break at x = 94), every 0.25 m to 1 cm: at a
+    point the break turns by 9.1°, within twice what 1 cm of rounding can turn a point there (9.2°), so
+    the points were smoothed as noise: the foot 1.5 m late, v_foot 1 m/s low, peak N/W 4.9 where it is
+    1.15 (a new user's case). On chords of 4 points the rounding turns by 1.1° and the break stands out.
+    scipy on the arc (N/W = cos β + v²/(gR)), the break's e^(−2µΔβ), the plain (SPEC §3.1)."""
+    from scipy.integrate import solve_ivp
+
+    g, mu, b0, b1, x_break = 9.81, 0.25, math.radians(40.0), math.radians(10.0), 94.0
+    radius = x_break / (math.sin(b0) - math.sin(b1))
+    xc = radius * math.sin(b0)
+    x = np.arange(0.0, x_break + 400.0 + 0.125, 0.25)
+    arc = -np.sqrt(radius**2 - (np.minimum(x, x_break) - xc) ** 2)
+    z = np.round(np.where(x <= x_break, arc, arc[x <= x_break][-1]) / 0.01) * 0.01
+
+    def rate(phi, state):  # v² along the arc in its angle turned φ = b0 − β, ds = R dφ
+        beta = b0 - phi
+        return [radius * 2.0 * g * (math.sin(beta) - mu * math.cos(beta)) - 2.0 * mu * state[0]]
+
+    along = solve_ivp(rate, (0.0, b0 - b1), [0.0], method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+    phi = np.linspace(0.0, b0 - b1, 2001)
+    peak = float(np.max(np.cos(b0 - phi) + along.sol(phi)[0] / (g * radius)))
+    v_foot = math.sqrt(along.y[0, -1])
+    stop = x_break + along.y[0, -1] * math.exp(-2.0 * mu * b1) / (2.0 * mu * g)
+    result = runout.simulate(profile_case(np.column_stack((x, z)), release={"x": 0.0}, friction={"mu": mu}))
+    assert result.foot[0] == pytest.approx(x_break, abs=1e-9)
+    assert result.v_foot == pytest.approx(v_foot, rel=2e-4)  # 4e-5 measured: the spline at the rounding's noise
+    assert result.peak_N_over_W == pytest.approx(peak, rel=0.005)
+    assert result.stop[0] == pytest.approx(stop, abs=0.01)

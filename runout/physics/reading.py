@@ -102,7 +102,7 @@ def read_survey(x, z, reading=None, smoothing=None, noise_floor: float = 0.0, ba
     noise = smoothing_for(x, z, noise_floor)
     if not is_noisy(x, z, noise) or (not external_noise and is_rounding(z, noise_level(x, z))):
         if not is_exact_plane_wise(x, z):
-            cuts = sharp_breaks(x, z)
+            cuts = np.union1d(sharp_breaks(x, z), breaks_through_rounding(x, z))
             return checked(joined(x, z, cuts, noise) if cuts.size else without_ringing(x, z, noise), band)
         return to_their_rounding(x, z)
     fitted = planes(x, z, noise, checked=False)
@@ -180,6 +180,38 @@ def sharp_breaks(x, z) -> np.ndarray:
     sharp[:-1] |= shared
     sharp[1:] |= shared
     return np.flatnonzero(sharp) + 1
+
+
+def breaks_through_rounding(x, z) -> np.ndarray:
+    """Indices of the points where dense rounded points of a curve break by less than twice what the
+    rounding can turn them at a point (:func:`sharp_breaks` cannot tell those: 1 cm every 0.25 m turns
+    a point by up to 4.6°), seen on chords of ``m`` points, long enough that the rounding turns them
+    by less than a quarter of :data:`BREAK_TURN` (its error over a chord is ``m`` times smaller, the
+    break's turn the same): a point whose chords either side turn by more than :data:`BREAK_CONTRAST`
+    times the median of those of the points 2m to (BREAK_WINDOW + 1) m away either side, by more
+    than half that times those m points before and after (a break's turn leaves the chords that do
+    not span it; a curve's turns all chords alike), by more than :data:`BREAK_TURN` and by twice the
+    chords' rounding, and by most of its neighbours. Exact heights: none (:func:`sharp_breaks`)."""
+    step = height_step(z)
+    spacing = float(np.median(np.diff(x)))
+    m = math.ceil(8.0 * step / (spacing * BREAK_TURN)) if step > 0.0 else 0
+    if m < 2 or x.size < 2 * m * (2 * BREAK_WINDOW + 1):
+        return np.empty(0, dtype=int)
+    index = np.arange(m, x.size - m)
+    before = np.arctan(-(z[index] - z[index - m]) / (x[index] - x[index - m]))
+    after = np.arctan(-(z[index + m] - z[index]) / (x[index + m] - x[index]))
+    turn = np.abs(before - after)
+    reach = (BREAK_WINDOW + 1) * m
+    padded = np.pad(turn, reach, mode="edge")
+    offsets = [*range(-reach, -m, m), *range(2 * m, reach + 1, m)]  # beyond the chords that span the point
+    around = np.median(np.stack([padded[reach + k : reach + k + turn.size] for k in offsets]), axis=0)
+    beside = np.maximum(padded[reach - m : reach - m + turn.size], padded[reach + m : reach + m + turn.size])
+    nearest = np.pad(turn, 1, mode="edge")
+    peak = turn >= np.maximum(nearest[:-2], nearest[2:])
+    rounding = 2.0 * step / (m * spacing)
+    sharp = peak & (turn > BREAK_CONTRAST * around) & (turn > 0.5 * BREAK_CONTRAST * beside)
+    sharp &= (turn > BREAK_TURN) & (turn > 2.0 * rounding)
+    return index[sharp]
 
 
 def with_corners_between(x, z, cuts):
