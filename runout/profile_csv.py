@@ -16,9 +16,9 @@ second z, and a note says so. No header: the first two columns are x and z.
 The cells are separated by commas, semicolons or tabs (the first line's separator: a semicolon or a
 tab where it has one, else a comma), and may be quoted. With semicolons or tabs a decimal comma is
 read as a decimal point (``100,5`` is 100.5, as a European spreadsheet writes it); with commas a
-number written so is refused with that hint. A line with more cells than the header (or, without
-one, than the first line) is refused: a shifted column or a split decimal comma, never read as its
-first cells alone.
+number written so is refused with that hint. A line with a number beyond the header's cells (or, without
+one, the first line's) is refused: a shifted column or a split decimal comma, never read as its
+first cells alone (text there, a point code or a remark, is left alone).
 """
 
 from __future__ import annotations
@@ -50,10 +50,10 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     if not rows:
         raise ProfileCsvError("no rows of numbers in the file")
     if _numbers(rows[0][1][:2]):  # no header: x, z first (a point code or a trailing comma may follow)
-        _no_longer_than(rows, _filled(rows[0][1]), "the first line")
+        _no_longer_than(rows, len(rows[0][1]), "the first line")
         return (*_columns(rows, (0, 1), ("x", "z")), None)
     _, given, header_line = rows.pop(0)
-    _no_longer_than(rows, _filled(given), f"the header {header_line.strip()!r}")
+    _no_longer_than(rows, len(given), f"the header {header_line.strip()!r}")
     header = [_name(cell) for cell in given]
     if "x" not in header and "y" not in header:  # easting, northing: map coordinates by other names
         header = [MAP_NAMES.get(name, name) for name in header]
@@ -114,21 +114,18 @@ def _name(cell: str) -> str:
     return re.sub(r"\s*[\(\[].*?[\)\]]", "", cell).strip().lower()
 
 
-def _filled(cells) -> int:
-    """The count of cells up to the last that is not blank (a trailing separator adds none)."""
-    return next((count for count in range(len(cells), 0, -1) if cells[count - 1]), 0)
-
-
 def _no_longer_than(rows, count: int, what: str) -> None:
-    """Every row has at most ``count`` cells: more is a shifted column or a decimal comma, not to be
-    read as the first cells alone."""
+    """No row has a number beyond its first ``count`` cells: one there is a shifted column or a decimal
+    comma, not to be read as the first cells alone (a point code or a remark there is kept out of the
+    way, whatever its columns)."""
     for number, row, line in rows:
-        if _filled(row) > count:
+        extra = [cell for cell in row[count:] if _numbers([cell, cell])]
+        if extra:
             comma = ";" not in line and "\t" not in line  # cells separated by commas: a decimal comma splits one
             hint = " (a decimal comma? write it with a point, or separate the cells with semicolons)" if comma else ""
             raise ProfileCsvError(
-                f"line {number}: {_filled(row)} cells where {what} has {count}, got {line.strip()!r}: give every"
-                f" point the same columns{hint}"
+                f"line {number}: a number, {extra[0]!r}, beyond the {count} cells of {what}, got {line.strip()!r}:"
+                f" give every point the same columns{hint}"
             )
 
 

@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import yaml
 from click.testing import CliRunner
 
@@ -143,4 +144,15 @@ def test_a_take_off_the_survey_points_do_not_show_is_a_warning(tmp_path):
     crest = invoke("simulate", str(case), "--format", "json")
     (record,) = json.loads(crest.stdout)
     assert record["reading"] == "smooth" and record["flights"]  # where cos θ = 2/3, as the closed form says
+    assert "takes off" not in crest.stderr
+    # a crest of 100 m radius every 1 m to 1 cm: each point bends by less than 1 cm of rounding can
+    # (the first check, point by point, warned of its take-off), its chords by much more (a reviewer's case)
+    x = np.arange(-20.0, 80.0, 1.0)
+    z = np.round(np.sqrt(100.0**2 - x**2) * 100.0) / 100.0
+    case.write_text(yaml.safe_dump({"track": {"profile": {"points": np.column_stack((x, z)).tolist()}},
+                                    "release": {"x": 0.0, "v0": 0.8 * (9.81 * 100.0) ** 0.5},
+                                    "friction": {"mu": 0.0}}))  # fmt: skip
+    crest = invoke("simulate", str(case), "--format", "json")
+    (record,) = json.loads(crest.stdout)
+    assert record["reading"] == "smooth" and record["flights"]
     assert "takes off" not in crest.stderr

@@ -424,14 +424,16 @@ def test_a_decimal_comma_in_a_comma_separated_csv_is_refused_with_the_hint(tmp_p
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("x,z\n0,300\n100,230,5\n200,160\n", "line 3: 3 cells where the header 'x,z' has 2, got '100,230,5'"
-                                             ": give every point the same columns \\(a decimal comma\\?"),
-        ("0,300\n100,230,5\n200,160\n", "line 2: 3 cells where the first line has 2"),
-        ("x;z\n0;300\n100;230;5\n200;160\n", "line 3: 3 cells where the header 'x;z' has 2, got '100;230;5'"
-                                             ": give every point the same columns$"),
+        ("x,z\n0,300\n100,230,5\n200,160\n", "line 3: a number, '5', beyond the 2 cells of the header 'x,z', got"
+                                             " '100,230,5': give every point the same columns \\(a decimal comma\\?"),
+        ("0,300\n100,230,5\n200,160\n", "line 2: a number, '5', beyond the 2 cells of the first line"),
+        ("x;z\n0;300\n100;230;5\n200;160\n", "line 3: a number, '5', beyond the 2 cells of the header 'x;z', got"
+                                             " '100;230;5': give every point the same columns$"),
     ],
 )  # fmt: skip
-def test_a_csv_line_with_more_cells_than_the_header_is_refused_not_read_by_its_first_cells(tmp_path, text, message):
+def test_a_csv_line_with_a_number_beyond_the_headers_cells_is_refused_not_read_by_its_first_cells(
+    tmp_path, text, message
+):
     """``100,230,5`` (a decimal comma in a comma-separated file) was read as x = 100, z = 230: 0.5 m lost."""
     (tmp_path / "ground.csv").write_text(text)
     (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
@@ -439,9 +441,16 @@ def test_a_csv_line_with_more_cells_than_the_header_is_refused_not_read_by_its_f
         runout.read_cases(str(tmp_path / "case.yaml"))
 
 
-def test_a_csv_with_a_trailing_separator_or_a_point_code_on_every_line_is_read(tmp_path):
+def test_a_csv_with_a_trailing_separator_a_point_code_or_a_remark_is_read(tmp_path):
     (tmp_path / "case.yaml").write_text("track: {profile: {csv: ground.csv}}\nfriction: {mu: 0.3}\n")
-    for text in ("x,z,\n0,300,\n100,230,\n200,160\n", "0,300,PK1\n100,230,PK2\n200,160,\n"):
+    for text in (
+        "x,z,\n0,300,\n100,230,\n200,160\n",
+        "0,300,PK1\n100,230,PK2\n200,160,\n",
+        "0,300,\n100,230,PK2\n200,160,PK3\n",
+        "0,300\n100,230,PK2\n200,160\n",  # a reviewer's
+        "distance,elevation\n0,300,start\n100,230\n200,160,toe\n",
+        "x;z\n0;300\n100;230;PK2\n200;160\n",
+    ):
         (tmp_path / "ground.csv").write_text(text)
         (case,) = runout.read_cases(str(tmp_path / "case.yaml"))
         assert case.problem.track.ground.survey[1].tolist() == [300.0, 230.0, 160.0]

@@ -74,10 +74,11 @@ def _line(kind: tuple, number: float | None) -> str:
         )
     if kind[0] == "invented":
         return (
-            f"warning: the block takes off at x = {number:.6g} m where the survey's points do not bend convex: the"
-            " smooth reading's own bend (a spline rings where the ground's curvature jumps, a plane run tangent"
-            " into an arc) threw it, not the ground; its peak N/W is likely too high there too. Check with"
-            " `reading: polyline`, or survey that ground more densely"
+            f"warning: the block takes off at x = {number:.6g} m where the survey's points do not bend convex (their"
+            " chords over 3 points either side): the reading's own bend threw it, not the ground (a spline rings"
+            " where the ground's curvature jumps, a plane run tangent into an arc; a raster's interpolation"
+            " overshoots at a sharp break); its peak N/W is likely too high there too. Check with"
+            " `reading: polyline`"
         )
     if kind[0] == "above":
         return (

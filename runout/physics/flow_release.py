@@ -23,6 +23,11 @@ SHAPES = ("slab", "cap")
 #: The bounds of the number of elements: fewer is no mass that spreads, more is no gain at these scales.
 FEWEST_ELEMENTS, MOST_ELEMENTS = 2, 20_000
 
+#: The length [m] the flow's step bound is taken over (``0.01 √(ℓ/g)``): the released mass's, at least
+#: this (a mass of centimetres would otherwise take a million steps to run down a slope), at most the
+#: ground's length scale (a survey's long plain made every step of a mass far from it long).
+STEP_SCALE_FLOOR = 100.0
+
 
 @dataclass(frozen=True)
 class Release:
@@ -73,7 +78,7 @@ class FlowSpec:
             masses,
             problem.gravity,
             problem.release_speed,
-            length_scale=min(problem.track.length_scale, self.release.length),
+            length_scale=min(problem.track.length_scale, max(self.release.length, STEP_SCALE_FLOOR)),
         )
 
 

@@ -167,12 +167,19 @@ def sharp_breaks(x, z) -> np.ndarray:
     around = np.median(np.delete(windows, BREAK_WINDOW, axis=1), axis=1)
     steps = np.diff(x)
     rounding = 4.0 * height_step(z) / np.minimum(steps[:-1], steps[1:])
-    beside = np.pad(turn, 2, mode="edge")  # beside[k + 2] is turn[k]; past an end, the end's own
-    contrast = np.where(turn > LOCAL_CONTRAST * np.maximum(beside[1:-3], beside[3:-1]), 0.5, 1.0) * BREAK_CONTRAST
+    # the local test on bends [rad/m] (a gap in the survey turns its two points more, not sharper),
+    # less and plus what the rounding can bend a point (2 step/h², half of ``rounding`` per metre)
+    spans = 0.5 * (steps[:-1] + steps[1:])
+    slack = 0.5 * rounding / spans
+    bend = turn / spans
+    beside = np.pad(bend + slack, 2, mode="edge")  # beside[k + 2] is point k's; past an end, the end's own
+    local = bend - slack > LOCAL_CONTRAST * np.maximum(beside[1:-3], beside[3:-1])
+    contrast = np.where(local, 0.5, 1.0) * BREAK_CONTRAST
     sharp = (turn > contrast * around) & (turn > BREAK_TURN) & (turn > rounding)
     both, about = np.abs(signed[:-1] + signed[1:]), np.maximum(around[:-1], around[1:])
     outside = np.maximum(beside[1:-4], beside[4:-1])  # the points before and after each pair
-    contrast = np.where(both > LOCAL_CONTRAST * outside, 0.5, 1.0) * BREAK_CONTRAST
+    each = np.minimum(bend[:-1] - slack[:-1], bend[1:] - slack[1:])  # each of the pair, not their sum
+    contrast = np.where(each > LOCAL_CONTRAST * outside, 0.5, 1.0) * BREAK_CONTRAST
     least = np.minimum(turn[:-1], turn[1:])  # each of the two turns, beyond the points about them and rounding
     shared = (np.sign(signed[:-1]) == np.sign(signed[1:])) & (least > 2.0 * about) & (least > 0.25 * BREAK_TURN)
     shared &= least > 0.5 * np.maximum(rounding[:-1], rounding[1:])
@@ -389,20 +396,25 @@ def reading_notes(x, z, ground, smoothing) -> tuple:
 
 def takeoffs_not_in_the_points(x, z, flights) -> list[float]:
     """The x [m] of each take-off of ``flights`` (a run's records) where the surveyed points ``x``, ``z``
-    do not bend convex: none of the :data:`NEIGHBOURS` points either side of it turns convex by more
-    than its heights' rounding can turn it. On a smooth reading the spline's own bend threw the block
-    there (it rings where the ground's curvature jumps, a plane run tangent into an arc), not the
-    ground. A bounce (a take-off where the last flight landed) is none."""
-    bends = turns(x, z)  # at x[1:-1], positive concave
-    steps = np.diff(x)
-    rounding = 2.0 * height_step(z) / np.minimum(steps[:-1], steps[1:]) + 1e-9
+    do not bend convex: the chord of the :data:`NEIGHBOURS` + 1 points before it and that of those
+    after it turn convex by no more than the heights' rounding can turn two such chords (a chord's
+    rounding error falls with its length, a point's bend's grows as the points close up: a crest of
+    100 m radius every 1 m to 1 cm bends each point by less than 1 cm of rounding can). On a smooth
+    reading the spline's own bend threw the block there (it rings where the ground's curvature jumps,
+    a plane run tangent into an arc), not the ground. A bounce (a take-off where the last flight
+    landed) is none."""
+    step = height_step(z)
     invented, landed = [], None
     for flight in flights:
         takeoff = flight["takeoff"]
         if landed is None or (takeoff["x"], takeoff["t"]) != landed:
             point = int(np.searchsorted(x, takeoff["x"]))  # the first point at or past it
-            near = slice(max(point - 1 - NEIGHBOURS, 0), max(point - 1 + NEIGHBOURS, 0))
-            if bends[near].size and np.all(bends[near] >= -rounding[near]):
-                invented.append(float(takeoff["x"]))
+            first, last = point - 1 - NEIGHBOURS, point + NEIGHBOURS
+            if first >= 0 and last < x.size:
+                run_before, run_after = x[point - 1] - x[first], x[last] - x[point]
+                before = math.atan(-(z[point - 1] - z[first]) / run_before)
+                after = math.atan(-(z[last] - z[point]) / run_after)
+                if before - after >= -(step / run_before + step / run_after) - 1e-9:  # no convex turn
+                    invented.append(float(takeoff["x"]))
         landed = (flight["landing"]["x"], flight["landing"]["t"])
     return invented
