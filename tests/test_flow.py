@@ -241,7 +241,7 @@ def test_k0_front_on_a_sparse_survey_loses_at_its_corners_what_the_block_loses()
     )  # fmt: skip
     stop, front = runout.simulate(block).stop[0], runout.simulate(flow).front["x"]
     assert runout.simulate(block).reading == "polyline"
-    assert abs(front - stop) < 1e-4 * (stop - 10.0)  # 3.0e-5 measured
+    assert abs(front - stop) < 1e-4 * (stop - 10.0)  # 3.3e-5 measured
 
 
 @pytest.mark.parametrize("end_x", [1000.0, 100_000.0])
