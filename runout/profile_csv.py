@@ -50,10 +50,10 @@ def read_profile_csv(text: str) -> tuple[np.ndarray, np.ndarray, str | None]:
     if not rows:
         raise ProfileCsvError("no rows of numbers in the file")
     if _numbers(rows[0][1][:2]):  # no header: x, z first (a point code or a trailing comma may follow)
-        _no_longer_than(rows, len(rows[0][1]), "the first line")
+        _no_number_beyond(rows, len(rows[0][1]), "the first line")
         return (*_columns(rows, (0, 1), ("x", "z")), None)
     _, given, header_line = rows.pop(0)
-    _no_longer_than(rows, len(given), f"the header {header_line.strip()!r}")
+    _no_number_beyond(rows, len(given), f"the header {header_line.strip()!r}")
     header = [_name(cell) for cell in given]
     if "x" not in header and "y" not in header:  # easting, northing: map coordinates by other names
         header = [MAP_NAMES.get(name, name) for name in header]
@@ -114,12 +114,12 @@ def _name(cell: str) -> str:
     return re.sub(r"\s*[\(\[].*?[\)\]]", "", cell).strip().lower()
 
 
-def _no_longer_than(rows, count: int, what: str) -> None:
+def _no_number_beyond(rows, count: int, what: str) -> None:
     """No row has a number beyond its first ``count`` cells: one there is a shifted column or a decimal
     comma, not to be read as the first cells alone (a point code or a remark there is kept out of the
     way, whatever its columns)."""
     for number, row, line in rows:
-        extra = [cell for cell in row[count:] if _numbers([cell, cell])]
+        extra = [cell for cell in row[count:] if _is_number(cell)]
         if extra:
             comma = ";" not in line and "\t" not in line  # cells separated by commas: a decimal comma splits one
             hint = " (a decimal comma? write it with a point, or separate the cells with semicolons)" if comma else ""
@@ -146,12 +146,17 @@ def _columns(rows, columns, names) -> list[np.ndarray]:
     return list(np.array(values, dtype=float).reshape(-1, len(columns)).T)
 
 
-def _numbers(cells) -> bool:
-    """Whether the cells are numbers (at least two)."""
+def _is_number(cell: str) -> bool:
     try:
-        return len(cells) >= 2 and all(isinstance(float(cell), float) for cell in cells)
+        float(cell)
     except ValueError:
         return False
+    return True
+
+
+def _numbers(cells) -> bool:
+    """Whether the cells are numbers (at least two)."""
+    return len(cells) >= 2 and all(map(_is_number, cells))
 
 
 def _projected(easting, northing, z):

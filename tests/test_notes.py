@@ -136,6 +136,9 @@ def test_a_take_off_the_survey_points_do_not_show_is_a_warning(tmp_path):
         f"the block takes off at x = {flight['takeoff']['x']:.6g} m where the survey's points do not bend convex"
         in result.stderr
     )
+    sweep = invoke("sweep", str(case), "--param", "friction.mu", "--values", "0.1,0.12", "--format", "jsonl")
+    assert sweep.exit_code == 0  # a sweep's counted line of it was an internal error
+    assert "at 2 of 2 values the block takes off where the survey's points do not bend convex" in sweep.stderr
     from test_reading import _hump_then_face_then_plain
 
     points, _ = _hump_then_face_then_plain()  # a circular crest into its tangent face, into a plain

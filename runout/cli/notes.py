@@ -110,6 +110,12 @@ def _counted_line(kind: tuple, numbers: list, total: int, span: str) -> str:
             " beyond), on the level ground taken to go on there (ran_past_profile): the survey says nothing of that"
             f" ground ({span})"
         )
+    if kind[0] == "invented":
+        return (
+            f"warning: at {count} the block takes off where the survey's points do not bend convex (x ="
+            f" {min(numbers):.6g} to {max(numbers):.6g} m): the reading's own bend threw it, not the ground; check"
+            f" with `reading: polyline` ({span})"
+        )
     if kind[0] in ("above", "mass beyond"):
         where_to = "above the survey's first point" if kind[0] == "above" else "beyond the end of the survey"
         return (

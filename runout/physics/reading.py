@@ -64,9 +64,9 @@ BREAK_CONTRAST = 10.0
 BREAK_WINDOW = 5
 #: ... and by more than this [rad]: 1°.
 BREAK_TURN = math.radians(1.0)
-#: Half that contrast is enough where a point (or a pair) also turns by more than this many times
-#: each next point: a curve's turns rise and fall from point to point, however narrow its crest,
-#: while a break beside a curve stands out against a median the curve's own turns raise.
+#: Half that contrast is enough where a point (or each of a pair) also bends (turns per metre) by
+#: more than this many times each next point, beyond what rounding can do: a curve's bends rise and
+#: fall from point to point, while a break beside a curve stands out against a median its turns raise.
 LOCAL_CONTRAST = 3.0
 
 
@@ -152,7 +152,7 @@ def without_ringing(x, z, smoothing: float) -> SplineGround:
 def sharp_breaks(x, z) -> np.ndarray:
     """Indices of the points where dense exact points of a curve break: they turn by more than
     :data:`BREAK_CONTRAST` times the median turn of the :data:`BREAK_WINDOW` points either side
-    (half as many where they turn by more than :data:`LOCAL_CONTRAST` times each next point), by
+    (half as many where they bend by more than :data:`LOCAL_CONTRAST` times each next point), by
     more than :data:`BREAK_TURN`, and by more than twice what the heights' rounding can turn them
     (2 step/h at a point). A curve turns alike from point to point, however coarsely sampled, and
     so does one run tangent into a plane. A break of slope between two points shares its turn
@@ -198,7 +198,7 @@ def breaks_through_rounding(x, z) -> np.ndarray:
     times the median of those of the points 2m to (BREAK_WINDOW + 1) m away either side, by more
     than half that times those m points before and after (a break's turn leaves the chords that do
     not span it; a curve's turns all chords alike), by more than :data:`BREAK_TURN` and by twice the
-    chords' rounding, and by most of its neighbours. Exact heights: none (:func:`sharp_breaks`)."""
+    chords' rounding, and by no less than either neighbour. Exact heights: none (:func:`sharp_breaks`)."""
     step = height_step(z)
     spacing = float(np.median(np.diff(x)))
     m = math.ceil(8.0 * step / (spacing * BREAK_TURN)) if step > 0.0 else 0
